@@ -176,6 +176,8 @@ def build_model(cfg, length: int, length_name: str = "data.length"):
     from models.cnn1d import WDCNN
 
     net = dict(_container(cfg.model.net))
+    if net.get("spectrum_bins"):  # the spectral branch's bins are tied to one length
+        net["input_length"] = int(length)
     try:
         model = WDCNN(**net)
     except (TypeError, ValueError) as err:

@@ -1,6 +1,7 @@
 """The CNN against the coherence and envelope baselines, on one test split.
 
-``python benchmarks/diagnosis.py --data data/small.h5 [--cnn-checkpoint RUN/checkpoints/best.pt]``
+``python benchmarks/diagnosis.py --data data/small.h5 [--cnn-checkpoint RUN/checkpoints/best.pt]
+[--cnn-operating-checkpoint RUN2/checkpoints/best.pt]``
 
 Every method sees the same records: fitted on the training split (the CNN
 either trained here with :class:`models.cnn_diagnoser.CNNDiagnoser`, which
@@ -12,7 +13,9 @@ SNR (white noise at that SNR on the power of each record's IAS
 fluctuation, :func:`datasets.torch_dataset.add_noise`, seeded per record),
 and on the records whose operating conditions lie above the training range
 (a split by operating condition; the methods are refitted on its training
-part). Writes ``results.md``, ``results.json`` and ``accuracy_vs_snr.png``
+part, or, with ``--cnn-operating-checkpoint``, the CNN is a ``train.py`` run
+split by operating condition, tested on that run's test split, and the
+baselines fit on its training and validation records). Writes ``results.md``, ``results.json`` and ``accuracy_vs_snr.png``
 into ``--out`` and prints the table. Inference time is wall time per record
 of ``predict`` (the coherence baseline's includes simulating its references
 at conditions it has not met yet).
@@ -47,7 +50,7 @@ def noisy(records: Records, snr_db: float, seed: int, ids) -> Records:
     return Records(signals, records.fs, records.operating)
 
 
-def checkpoint_splits(checkpoint, data_path) -> dict:
+def checkpoint_splits(checkpoint, data_path, by: str = "record") -> dict:
     """The splits of the ``train.py`` run a checkpoint comes from.
 
     A checkpoint was chosen on its run's validation split and trained on its
@@ -65,26 +68,28 @@ def checkpoint_splits(checkpoint, data_path) -> dict:
     if [Path(q).resolve() for q in saved["paths"]] != [Path(data_path).resolve()]:
         raise ValueError(f"--cnn-checkpoint {checkpoint} was trained on {saved['paths']}, "
                          f"not on --data {data_path}")
+    if saved.get("by", "record") != by:
+        raise ValueError(f"{checkpoint}: its run split the records by {saved.get('by')!r}; "
+                         f"accepted a run with data.split.by={by}")
     return {k: np.asarray(saved[k], dtype=np.int64) for k in ("train", "val", "test")}
 
 
-def methods(case, args):
+def methods(case, args, checkpoint=None):
     from models.cnn_diagnoser import CNNDiagnoser
     from models.coherence import CoherenceDiagnoser
     from models.envelope import EnvelopeDiagnoser
 
-    cnn = (CNNDiagnoser.from_checkpoint(args.cnn_checkpoint) if args.cnn_checkpoint
+    cnn = (CNNDiagnoser.from_checkpoint(checkpoint) if checkpoint
            else CNNDiagnoser(window=args.window, hop=args.window // 2, epochs=args.epochs,
                              seed=args.seed))
     return {"cnn": cnn, "coherence": CoherenceDiagnoser(case, nperseg=args.nperseg),
             "envelope": EnvelopeDiagnoser(case)}
 
 
-def run_split(data, train, test, args, snrs, label):
+def run_split(data, train, test, args, snrs, label, checkpoint=None):
     rows = []
-    for name, method in methods(data["base_case"], args).items():
-        fitted = name == "cnn" and args.cnn_checkpoint and label == "record"
-        if not fitted:
+    for name, method in methods(data["base_case"], args, checkpoint).items():
+        if not (name == "cnn" and checkpoint):
             method.fit(Records.from_arrays(data, train),
                        {"kinds": data["kinds"][train],
                         "contributions": data["contributions"][train]})
@@ -145,7 +150,11 @@ def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--data", required=True, nargs="+", help="dataset HDF5 file(s)")
     parser.add_argument("--out", default="outputs/benchmark")
-    parser.add_argument("--cnn-checkpoint", default=None)
+    parser.add_argument("--cnn-checkpoint", default=None,
+                        help="a train.py run's best.pt (split by record)")
+    parser.add_argument("--cnn-operating-checkpoint", default=None,
+                        help="a train.py run's best.pt split by operating condition, for the "
+                             "operating split (default: a CNN trained here)")
     parser.add_argument("--snr", nargs="+", type=float,
                         default=[math.inf, 10.0, 0.0, -5.0])
     parser.add_argument("--fractions", nargs=3, type=float, default=[0.7, 0.0, 0.3],
@@ -159,26 +168,30 @@ def main(argv=None) -> int:
     args = parser.parse_args(argv)
     if len(args.data) != 1:
         parser.error("--data: one file (concatenate datasets by generating them together)")
+    try:  # every check before any work
+        split, by_op = (checkpoint_splits(ckpt, args.data[0], by) if ckpt else None
+                        for ckpt, by in ((args.cnn_checkpoint, "record"),
+                                         (args.cnn_operating_checkpoint, "operating")))
+    except ValueError as err:
+        parser.error(str(err))
     data = load_arrays(args.data[0])
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     frac = tuple(args.fractions)
-    if args.cnn_checkpoint:
-        try:
-            split = checkpoint_splits(args.cnn_checkpoint, args.data[0])
-        except ValueError as err:
-            parser.error(str(err))
-        print(f"splits of the CNN's training run ({Path(args.cnn_checkpoint).parent.parent})")
-    else:
+    if split is None:
         split = split_records(args.data[0], frac, seed=args.seed, by="record")
+    else:
+        print(f"splits of the CNN's training run ({Path(args.cnn_checkpoint).parent.parent})")
     train = np.concatenate([split["train"], split["val"]])
     print(f"{len(data['index'])} records: {len(train)} train, {len(split['test'])} test")
-    rows = run_split(data, train, split["test"], args, args.snr, "record")
+    rows = run_split(data, train, split["test"], args, args.snr, "record", args.cnn_checkpoint)
     if not args.no_operating_split:
-        by_op = split_records(args.data[0], frac, seed=args.seed, by="operating")
+        if by_op is None:
+            by_op = split_records(args.data[0], frac, seed=args.seed, by="operating")
         if len(by_op["test"]):
             rows += run_split(data, np.concatenate([by_op["train"], by_op["val"]]),
-                              by_op["test"], args, [math.inf], "operating")
+                              by_op["test"], args, [math.inf], "operating",
+                              args.cnn_operating_checkpoint)
     text = table(rows)
     (out / "results.md").write_text(text + "\n")
     (out / "results.json").write_text(json.dumps(rows, indent=1, default=str))

@@ -10,6 +10,20 @@ average pooling over time replaces WDCNN's flatten, so the network takes
 any input of at least :meth:`WDCNN.min_length` samples (time samples, or
 angle samples in the order domain).
 
+An optional spectral branch (``spectrum_bins > 0``) reads the same input as
+a log power spectrum: the Hann-windowed input's lowest ``spectrum_bins``
+Fourier bins (DC left out), each as dB re the window's total power, clipped
+at ``spectrum_floor_db``, then a few narrow convolutions and a flatten that
+keeps each bin's place. Why: a wide first kernel is a filter bank a few
+tens of bins wide, so after ReLU and pooling the trunk sees the energy in
+broad bands; the distributed (waviness) faults put narrow lines at fixed
+orders, which a spectrum resolves to one bin, and the flatten lets the
+network learn *which* orders they stand at (in the order domain they stand
+at the same bins at every speed). The floor makes a clean input look like
+one at a high SNR, so clean test signals are not outside what was trained.
+The branch's features join the trunk's before the shared layer. Its bins
+are tied to one input length (``input_length``, required with it).
+
 Two heads share a small fully connected layer:
 
 - ``presence``: one logit per fault kind (order of :data:`sim.FAULT_KINDS`);
@@ -62,7 +76,17 @@ class WDCNN(nn.Module):
         Outputs of each head (the six fault kinds).
     input_length : int, optional
         The length the network will be given; checked against
-        :meth:`min_length` when the network is built.
+        :meth:`min_length` when the network is built. Required with the
+        spectral branch, which then takes inputs of exactly this length.
+    spectrum_bins : int
+        Fourier bins of the spectral branch (0: no branch), at most
+        ``input_length // 2``; with 1024 angle samples per revolution and
+        2048-sample inputs, bin k is order k / 2.
+    spectrum_floor_db : float
+        Floor of the branch's log spectrum [dB re the window's total power], < 0.
+    spectrum_channels : sequence of int
+        Output channels of the branch's convolutions (5 bins wide, each with
+        batch norm, ReLU and max pooling by 2).
 
     Raises
     ------
@@ -74,7 +98,9 @@ class WDCNN(nn.Module):
     def __init__(self, in_channels: int = 1, first_kernel: int = 64, first_stride: int = 16,
                  channels: Sequence[int] = (16, 32, 64, 64, 64), kernel_size: int = 3,
                  pool: int = 2, hidden: int = 100, dropout: float = 0.1,
-                 n_kinds: int = N_KINDS, input_length: int | None = None):
+                 n_kinds: int = N_KINDS, input_length: int | None = None,
+                 spectrum_bins: int = 0, spectrum_floor_db: float = -60.0,
+                 spectrum_channels: Sequence[int] = (16, 32, 32)):
         super().__init__()
         channels = tuple(int(c) for c in channels)
         for name, value in (("in_channels", in_channels), ("first_kernel", first_kernel),
@@ -107,13 +133,73 @@ class WDCNN(nn.Module):
                        nn.MaxPool1d(pool)]
             c_in = c_out
         self.features = nn.Sequential(*layers)
-        self.shared = nn.Sequential(nn.Linear(c_in, hidden), nn.ReLU(inplace=True),
+        self.input_length = input_length
+        self.spectrum_bins, self.spectrum_floor_db = \
+            self._check_spectrum(spectrum_bins, spectrum_floor_db, input_length)
+        width = c_in
+        if self.spectrum_bins:
+            self.spectrum, spectrum_width = self._spectrum_branch(
+                in_channels, tuple(int(c) for c in spectrum_channels), pool, hidden)
+            width += spectrum_width
+        self.shared = nn.Sequential(nn.Linear(width, hidden), nn.ReLU(inplace=True),
                                     nn.Dropout(float(dropout)))
         self.presence = nn.Linear(hidden, n_kinds)
         self.contribution = nn.Linear(hidden, n_kinds)
         self._min_length = self._find_min_length()
         if input_length is not None:
             self.check_length(input_length)
+
+    # -- the spectral branch ----------------------------------------------------------------
+
+    @staticmethod
+    def _check_spectrum(bins, floor_db, input_length) -> tuple[int, float]:
+        if isinstance(bins, bool) or not isinstance(bins, int) or bins < 0:
+            raise ValueError(f"spectrum_bins = {bins!r}: accepted an integer >= 0 (0: none)")
+        if not bins:
+            return 0, float(floor_db)
+        if not (isinstance(floor_db, (int, float)) and -200.0 <= floor_db < 0.0):
+            raise ValueError(f"spectrum_floor_db = {floor_db!r}: accepted -200 <= dB < 0")
+        if input_length is None:
+            raise ValueError("input_length = None: the spectral branch (spectrum_bins = "
+                             f"{bins}) needs the input length its bins are tied to")
+        if isinstance(input_length, bool) or not isinstance(input_length, int) \
+                or not 1 <= bins <= input_length // 2:
+            raise ValueError(f"spectrum_bins = {bins}: accepted 1 <= bins <= input_length "
+                             f"// 2 = {int(input_length) // 2}")
+        return bins, float(floor_db)
+
+    def _spectrum_branch(self, c_in: int, channels: tuple[int, ...], pool: int,
+                         hidden: int) -> tuple[nn.Module, int]:
+        if not channels or min(channels) < 1:
+            raise ValueError(f"spectrum_channels = {list(channels)}: accepted one or more "
+                             "integers >= 1")
+        if self.spectrum_bins < pool ** len(channels):
+            raise ValueError(f"spectrum_bins = {self.spectrum_bins}: accepted at least "
+                             f"{pool ** len(channels)} ({len(channels)} poolings by {pool})")
+        layers: list[nn.Module] = []
+        for c_out in channels:
+            layers += [nn.Conv1d(c_in, c_out, 5, padding=2, bias=False),
+                       nn.BatchNorm1d(c_out), nn.ReLU(inplace=True), nn.MaxPool1d(pool)]
+            c_in = c_out
+        flat = c_in * (self.spectrum_bins // pool ** len(channels))
+        layers += [nn.Flatten(), nn.Linear(flat, hidden), nn.ReLU(inplace=True)]
+        return nn.Sequential(*layers), hidden
+
+    def log_spectrum(self, x: torch.Tensor) -> torch.Tensor:
+        """The branch's input: (batch, C, spectrum_bins) dB re total power, floored, / |floor|.
+
+        Computed in float32, also under autocast (FFT of any length).
+        """
+        with torch.autocast(device_type=x.device.type, enabled=False):
+            x = x.float()
+            x = x - x.mean(dim=-1, keepdim=True)
+            window = torch.hann_window(x.shape[-1], device=x.device)  # DFT-even
+            power = torch.fft.rfft(x * window, dim=-1).abs().square()[..., 1:]
+            total = power.sum(dim=-1, keepdim=True).clamp_min(torch.finfo(power.dtype).tiny)
+            db = 10.0 * torch.log10((power[..., :self.spectrum_bins] / total)
+                                    .clamp_min(10.0 ** (self.spectrum_floor_db / 10.0)))
+            # 0 at the floor, 1 for a bin holding all the power: inputs of order one.
+            return (db - self.spectrum_floor_db) / -self.spectrum_floor_db
 
     # -- lengths --------------------------------------------------------------------------
 
@@ -166,6 +252,11 @@ class WDCNN(nn.Module):
                              f"{self.in_channels}, length)")
         self.check_length(int(x.shape[-1]), "input length")
         h = self.features(x).mean(dim=-1)
+        if self.spectrum_bins:
+            if x.shape[-1] != self.input_length:
+                raise ValueError(f"input length {x.shape[-1]}: the spectral branch takes "
+                                 f"exactly input_length = {self.input_length} samples")
+            h = torch.cat([h, self.spectrum(self.log_spectrum(x))], dim=-1)
         h = self.shared(h)
         return self.presence(h), self.contribution(h)
 

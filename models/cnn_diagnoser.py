@@ -651,7 +651,10 @@ class CNNDiagnoser:
     # -- fit / predict --------------------------------------------------------------------
 
     def _build(self, input_length: int) -> WDCNN:
-        net = WDCNN(**(self.net or {}))
+        kwargs = dict(self.net or {})
+        if kwargs.get("spectrum_bins"):  # the spectral branch's bins are tied to one length
+            kwargs["input_length"] = int(input_length)
+        net = WDCNN(**kwargs)
         net.check_length(int(input_length), self._length_name())
         return net
 
@@ -761,7 +764,10 @@ class CNNDiagnoser:
 
     def meta(self) -> dict:
         """What :meth:`from_checkpoint` needs besides the weights."""
-        return {"net": dict(self.net or {}), "input_length": self.input_length_,
+        net = dict(self.net or {})
+        if net.get("spectrum_bins"):
+            net["input_length"] = int(self.input_length_)
+        return {"net": net, "input_length": self.input_length_,
                 "fs": self.fs_, "thresholds": [float(t) for t in self.thresholds_],
                 "preprocess": {"length": self.length, "window": self.window, "hop": self.hop,
                                "normalize": self.normalize, "order_domain": self.order_domain,

@@ -221,6 +221,19 @@ def test_order_domain_and_split_by_operating(learnable, tmp_path):
                                   "data.samples_per_rev=1024"), tmp_path / "b")
 
 
+def test_the_spectral_network_trains_and_its_checkpoint_reloads(learnable, tmp_path):
+    from models.cnn_diagnoser import CNNDiagnoser
+
+    cfg = compose_train(learnable, "data.order_domain=true", "data.samples_per_rev=1024",
+                        "data.length=256", "model=wdcnn_spectral", "model.net.channels=[8,16]",
+                        "model.net.first_stride=16", "model.net.spectrum_bins=64",
+                        "trainer.max_epochs=1")
+    summary = train.train(cfg, tmp_path)
+    assert summary["input_length"] == 256
+    diag = CNNDiagnoser.from_checkpoint(tmp_path / "checkpoints" / "best.pt", device="cpu")
+    assert diag.model_.spectrum_bins == 64 and diag.model_.input_length == 256
+
+
 def test_bad_input_gets_a_clear_error(learnable, tmp_path, capsys):
     missing = tmp_path / "nowhere.h5"
     with pytest.raises(FileNotFoundError, match="nowhere.h5 does not exist"):

@@ -8,12 +8,12 @@ import pytest
 from tests.conftest import load_benchmark
 
 
-def _run(tmp_path, paths):
-    run = tmp_path / "run"
+def _run(tmp_path, paths, by="record", name="run"):
+    run = tmp_path / name
     (run / "checkpoints").mkdir(parents=True)
     (run / "checkpoints" / "best.pt").write_bytes(b"")
     (run / "splits.json").write_text(json.dumps(
-        {"paths": [str(p) for p in paths], "by": "record",
+        {"paths": [str(p) for p in paths], "by": by,
          "train": [0, 2, 3, 5], "val": [4], "test": [1, 6]}))
     return run / "checkpoints" / "best.pt"
 
@@ -34,3 +34,17 @@ def test_a_checkpoint_of_another_dataset_or_without_splits_is_refused(tmp_path):
     (tmp_path / "run" / "splits.json").unlink()
     with pytest.raises(ValueError, match="no splits.json"):
         bench.checkpoint_splits(checkpoint, tmp_path / "d.h5")
+
+
+def test_the_operating_split_takes_a_run_split_by_operating_condition(tmp_path):
+    bench = load_benchmark("diagnosis")
+    data = tmp_path / "d.h5"
+    checkpoint = _run(tmp_path, [data], by="operating")
+    np.testing.assert_array_equal(bench.checkpoint_splits(checkpoint, data, "operating")["test"],
+                                  [1, 6])
+    with pytest.raises(ValueError, match="split the records by 'operating'; accepted a run "
+                                         "with data.split.by=record"):
+        bench.checkpoint_splits(checkpoint, data)
+    with pytest.raises(SystemExit):  # refused before any work, by argparse
+        bench.main(["--data", str(data), "--cnn-operating-checkpoint",
+                    str(_run(tmp_path, [data], name="run2"))])

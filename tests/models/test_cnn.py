@@ -84,6 +84,58 @@ def test_network_shapes_and_minimum_length():
             WDCNN(**kwargs)
 
 
+def test_the_spectral_branch_reads_a_log_power_spectrum():
+    """A tone on bin k of a Hann window puts 2/3 of its power there (bins k-1, k, k+1
+    hold 1/16 : 1/4 : 1/16 of |A|^2), so the branch reads 10 log10(2/3) dB at index k - 1
+    (DC is left out) and the floor far from it; the dB are relative, so scale-free."""
+    length, k, floor = 1024, 100, -60.0
+    net = WDCNN(first_kernel=32, first_stride=8, channels=(8, 16, 16, 16), input_length=length,
+                spectrum_bins=256, spectrum_floor_db=floor, spectrum_channels=(4, 4))
+    n = np.arange(length)
+    tone = np.cos(2 * np.pi * k * n / length)
+    x = torch.tensor(np.stack([tone, 1e-3 * tone]), dtype=torch.float32)[:, None]
+    s = net.log_spectrum(x)
+    assert s.shape == (2, 1, 256)
+    torch.testing.assert_close(s[0], s[1], atol=1e-4, rtol=0)
+    expected = (10 * np.log10(2 / 3) - floor) / -floor
+    assert int(s[0, 0].argmax()) == k - 1
+    assert s[0, 0, k - 1].item() == pytest.approx(expected, abs=0.01)
+    far = np.r_[0:k - 4, k + 3:256]
+    assert s[0, 0, far].max().item() == 0.0  # leakage-free: the floor
+    presence, contribution = net.eval()(x)
+    assert presence.shape == contribution.shape == (2, 6)
+    assert net.n_params() > WDCNN(first_kernel=32, first_stride=8,
+                                  channels=(8, 16, 16, 16)).n_params()
+
+
+def test_the_spectral_branch_checks_its_settings():
+    base = {"first_kernel": 32, "first_stride": 8, "channels": (8, 16, 16, 16)}
+    with pytest.raises(ValueError, match="input_length = None: the spectral branch"):
+        WDCNN(**base, spectrum_bins=64)
+    with pytest.raises(ValueError, match=r"spectrum_bins = 600: accepted 1 <= bins <= "
+                                         r"input_length // 2 = 512"):
+        WDCNN(**base, spectrum_bins=600, input_length=1024)
+    with pytest.raises(ValueError, match="spectrum_floor_db = 3.0: accepted -200 <= dB < 0"):
+        WDCNN(**base, spectrum_bins=64, spectrum_floor_db=3.0, input_length=1024)
+    with pytest.raises(ValueError, match="spectrum_bins = -1: accepted an integer >= 0"):
+        WDCNN(**base, spectrum_bins=-1)
+    net = WDCNN(**base, spectrum_bins=64, input_length=1024)
+    with pytest.raises(ValueError, match="input length 2048: the spectral branch takes "
+                                         "exactly input_length = 1024"):
+        net(torch.randn(2, 1, 2048))
+
+
+def test_a_diagnoser_with_the_spectral_branch_saves_and_reloads(tmp_path):
+    records, labels, _ = learnable(24, seed=6)
+    net = {"first_kernel": 32, "first_stride": 8, "channels": (8, 16, 16, 16),
+           "spectrum_bins": 128, "spectrum_channels": (4, 4)}
+    diag = CNNDiagnoser(epochs=1, batch_size=8, device="cpu", net=net).fit(records, labels)
+    assert diag.model_.spectrum_bins == 128 and diag.net == net  # the argument is kept
+    loaded = CNNDiagnoser.from_checkpoint(diag.save(tmp_path / "cnn.pt"), device="cpu")
+    assert loaded.model_.input_length == N_SAMPLES
+    np.testing.assert_array_equal(loaded.predict(records).scores, diag.predict(records).scores)
+
+
 def test_contributions_are_shares_of_the_kinds_present():
     logits = torch.randn(3, 6, requires_grad=True)
     present = torch.tensor([[1, 0, 1, 0, 0, 0], [0] * 6, [1] * 6]).bool()
