@@ -15,8 +15,9 @@ and on the records whose operating conditions lie above the training range
 (a split by operating condition; the methods are refitted on its training
 part, or, with ``--cnn-operating-checkpoint``, the CNN is a ``train.py`` run
 split by operating condition, tested on that run's test split, and the
-baselines fit on its training and validation records). Writes ``results.md``, ``results.json`` and ``accuracy_vs_snr.png``
-into ``--out`` and prints the table. Inference time is wall time per record
+baselines fit on its training and validation records). Writes
+``results.md``, ``results.json`` and ``accuracy_vs_snr.png`` into ``--out``
+and prints the table. Inference time is wall time per record
 of ``predict`` (the coherence baseline's includes simulating its references
 at conditions it has not met yet).
 """
