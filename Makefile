@@ -40,13 +40,16 @@ bench: env  ## speed benchmarks (figures go to the README)
 	$(BIN)/python benchmarks/sim_speed.py
 	$(BIN)/python benchmarks/generate_speed.py
 
-bench-diagnosis: env  ## the CNN against the baselines on 5,000 records (hours on 2 cores)
+bench-diagnosis: env  ## the CNN against the baselines on 5,000 records (~1 h on 2 cores)
 	$(BIN)/python -m datasets.generate dataset=benchmark operating=range_benchmark \
 		executor.progress=false hydra.run.dir=outputs/benchmark/generate
-	$(BIN)/python train.py data=benchmark model=wdcnn_wide model.tune_thresholds=true \
+	$(BIN)/python train.py data=benchmark model=wdcnn_spectral model.tune_thresholds=true \
 		trainer=benchmark trainer.progress=false hydra.run.dir=outputs/benchmark/train
-	$(BIN)/python benchmarks/diagnosis.py --data data/benchmark.h5 --epochs 20 \
-		--out outputs/benchmark/diagnosis --cnn-checkpoint outputs/benchmark/train/checkpoints/best.pt
+	$(BIN)/python train.py data=benchmark_operating model=wdcnn_spectral model.tune_thresholds=true \
+		trainer=benchmark trainer.progress=false hydra.run.dir=outputs/benchmark/train_operating
+	$(BIN)/python benchmarks/diagnosis.py --data data/benchmark.h5 --out outputs/benchmark/diagnosis \
+		--cnn-checkpoint outputs/benchmark/train/checkpoints/best.pt \
+		--cnn-operating-checkpoint outputs/benchmark/train_operating/checkpoints/best.pt
 
 lint: env
 	$(BIN)/ruff check .
