@@ -49,7 +49,7 @@ bench-diagnosis: env  ## the CNN against the baselines on 5,000 records (~1 h on
 		trainer=benchmark trainer.progress=false hydra.run.dir=outputs/benchmark/train_operating
 	$(BIN)/python benchmarks/diagnosis.py --data data/benchmark.h5 --out outputs/benchmark/diagnosis \
 		--cnn-checkpoint outputs/benchmark/train/checkpoints/best.pt \
-		--cnn-operating-checkpoint outputs/benchmark/train_operating/checkpoints/best.pt
+		--cnn-operating-checkpoint outputs/benchmark/train_operating/checkpoints/best.pt --cnn-hop 256
 
 lint: env
 	$(BIN)/ruff check .

@@ -8,7 +8,9 @@ either trained here with :class:`models.cnn_diagnoser.CNNDiagnoser`, which
 picks its epoch on a validation part of that split, or loaded from a
 ``train.py`` checkpoint, in which case the splits are that run's own,
 ``splits.json``, and the baselines fit on its training and validation
-records), then scored on the test split, clean and at each
+records), then scored on the test split (with ``--cnn-hop``, a checkpoint's CNN
+averages its scores over every window of its input length in each record),
+clean and at each
 SNR (white noise at that SNR on the power of each record's IAS
 fluctuation, :func:`datasets.torch_dataset.add_noise`, seeded per record),
 and on the records whose operating conditions lie above the training range
@@ -80,9 +82,13 @@ def methods(case, args, checkpoint=None):
     from models.coherence import CoherenceDiagnoser
     from models.envelope import EnvelopeDiagnoser
 
-    cnn = (CNNDiagnoser.from_checkpoint(checkpoint) if checkpoint
-           else CNNDiagnoser(window=args.window, hop=args.window // 2, epochs=args.epochs,
-                             seed=args.seed))
+    if checkpoint:
+        cnn = CNNDiagnoser.from_checkpoint(checkpoint)
+        if args.cnn_hop:  # every window of the network's input length, each whole record
+            cnn.length, cnn.window, cnn.hop = None, cnn.input_length_, args.cnn_hop
+    else:
+        cnn = CNNDiagnoser(window=args.window, hop=args.window // 2, epochs=args.epochs,
+                           seed=args.seed)
     return {"cnn": cnn, "coherence": CoherenceDiagnoser(case, nperseg=args.nperseg),
             "envelope": EnvelopeDiagnoser(case)}
 
@@ -156,6 +162,10 @@ def main(argv=None) -> int:
     parser.add_argument("--cnn-operating-checkpoint", default=None,
                         help="a train.py run's best.pt split by operating condition, for the "
                              "operating split (default: a CNN trained here)")
+    parser.add_argument("--cnn-hop", type=int, default=None,
+                        help="a checkpoint's CNN scores every window of its input length, "
+                             "this many samples apart, over each whole record, and averages "
+                             "them (default: the centre crop it was trained on)")
     parser.add_argument("--snr", nargs="+", type=float,
                         default=[math.inf, 10.0, 0.0, -5.0])
     parser.add_argument("--fractions", nargs=3, type=float, default=[0.7, 0.0, 0.3],
@@ -169,6 +179,10 @@ def main(argv=None) -> int:
     args = parser.parse_args(argv)
     if len(args.data) != 1:
         parser.error("--data: one file (concatenate datasets by generating them together)")
+    if args.cnn_hop is not None and (args.cnn_hop < 1 or not (args.cnn_checkpoint
+                                                              or args.cnn_operating_checkpoint)):
+        parser.error(f"--cnn-hop {args.cnn_hop}: accepted an integer >= 1 [samples], with "
+                     "--cnn-checkpoint or --cnn-operating-checkpoint")
     try:  # every check before any work
         split, by_op = (checkpoint_splits(ckpt, args.data[0], by) if ckpt else None
                         for ckpt, by in ((args.cnn_checkpoint, "record"),

@@ -551,11 +551,14 @@ class CNNDiagnoser:
     ----------
     length : int, optional
         Centre-crop each record (or its order-domain resampling) to this many
-        samples; the whole record when None (with ``order_domain``, the
-        shortest record of the call).
+        samples; the whole record when None (with ``order_domain`` and no
+        ``window``, the shortest record of the call).
     window, hop : int, optional
         Cut the (cropped) record into windows of ``window`` samples every
-        ``hop`` (``window`` when None); one input per record without.
+        ``hop`` (``window`` when None); one input per record without. With
+        ``length=None`` every record gives all the windows its own length
+        holds (in the order domain, faster records more), and a record's
+        scores are the mean over its windows.
     normalize : {"none", "standardize", "nominal"}
         :func:`normalise` of each input, as IASDataset's ``normalize``.
     order_domain : bool
@@ -639,14 +642,16 @@ class CNNDiagnoser:
             raise ValueError(f"window = {self.window}: accepted 1 <= window <= {length}")
         if self.hop is not None and self.hop < 1:
             raise ValueError(f"hop = {self.hop}: accepted an integer >= 1")
-        starts = windows_of(length, self.window, self.hop)
         width = self.window if self.window is not None else length
-        items = np.empty((len(signals) * starts.size, width), np.float32)
+        whole = self.window is not None and self.length is None
+        items, owner = [], []
         for i, x in enumerate(signals):
-            x = x[(x.size - length) // 2:][:length]  # the centre, as IASDataset's crop
-            for j, s in enumerate(starts):
-                items[i * starts.size + j] = normalise(x[s:s + width], self.normalize)
-        return items, np.repeat(np.arange(len(signals)), starts.size)
+            if not whole:
+                x = x[(x.size - length) // 2:][:length]  # the centre, as IASDataset's crop
+            for s in windows_of(x.size, self.window, self.hop):
+                items.append(normalise(x[s:s + width], self.normalize))
+                owner.append(i)
+        return np.asarray(items, np.float32), np.asarray(owner, np.int64)
 
     # -- fit / predict --------------------------------------------------------------------
 

@@ -19,6 +19,7 @@ from models.cnn_diagnoser import (
     load_checkpoint,
     normalise,
     save_checkpoint,
+    windows_of,
 )
 from models.metrics import evaluate
 from tests.datasets.conftest import write_synthetic_dataset
@@ -258,6 +259,22 @@ def test_windows_the_order_domain_and_tuned_thresholds():
     assert items.shape == (24, 256)
     np.testing.assert_allclose(items.mean(1), 0, atol=1e-6)  # standardised
     assert order.fit(records, labels).predict(records).kinds.shape == (24, 6)
+
+    # length=None with windows: each record gives every window its own length holds
+    # (faster records turn more revolutions), and its scores are the windows' mean
+    from sim.analysis import angular_resample
+
+    whole = CNNDiagnoser(order_domain=True, samples_per_rev=1024, window=256, hop=128,
+                         epochs=1, device="cpu", net=net)
+    items, owner = whole.preprocess(records)
+    sizes = [angular_resample(x, x, records.fs, 1024)[1].size for x in records.signals]
+    expected = [windows_of(n, 256, 128).size for n in sizes]
+    assert len(set(expected)) > 1 and np.bincount(owner).tolist() == expected
+    whole.fit(records, labels)
+    with torch.no_grad():
+        logits, _ = whole.model_(torch.from_numpy(items[owner == 0])[:, None])
+    np.testing.assert_allclose(whole.predict(records).scores[0],
+                               torch.sigmoid(logits).double().mean(0).numpy(), rtol=1e-5)
 
 
 def test_bad_input_raises(fitted, tmp_path):
