@@ -48,3 +48,13 @@ def test_the_operating_split_takes_a_run_split_by_operating_condition(tmp_path):
     with pytest.raises(SystemExit):  # refused before any work, by argparse
         bench.main(["--data", str(data), "--cnn-operating-checkpoint",
                     str(_run(tmp_path, [data], name="run2"))])
+
+
+def test_a_hop_without_a_checkpoint_or_below_one_is_refused(tmp_path, capsys):
+    bench = load_benchmark("diagnosis")
+    data = tmp_path / "d.h5"
+    for argv in (["--cnn-hop", "256"],
+                 ["--cnn-hop", "0", "--cnn-checkpoint", str(_run(tmp_path, [data]))]):
+        with pytest.raises(SystemExit):
+            bench.main(["--data", str(data), *argv])
+        assert "--cnn-hop" in capsys.readouterr().err
