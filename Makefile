@@ -21,10 +21,11 @@ env: $(STAMP)
 demo: env  ## the whole job on a small default: dataset, training, benchmark
 	$(BIN)/python -m datasets.generate dataset=small dataset.name=demo dataset.n_records=240 \
 		operating.levels=2 executor.progress=false hydra.run.dir=outputs/demo/generate
-	$(BIN)/python train.py data.paths=[data/demo.h5] data.window=2048 data.hop=1024 \
-		trainer.max_epochs=60 trainer.progress=false hydra.run.dir=outputs/demo/train
+	$(BIN)/python train.py data=benchmark data.paths=[data/demo.h5] data.batch_size=16 \
+		model=wdcnn_spectral trainer.max_epochs=60 trainer.progress=false \
+		hydra.run.dir=outputs/demo/train
 	$(BIN)/python benchmarks/diagnosis.py --data data/demo.h5 --out outputs/demo/benchmark \
-		--cnn-checkpoint outputs/demo/train/checkpoints/best.pt
+		--cnn-checkpoint outputs/demo/train/checkpoints/best.pt --cnn-hop 256
 
 demo-sim: env  ## simulate a compound planet-bearing fault: IAS record + figure
 	$(BIN)/python -m sim 'faults=[localized_outer,distributed_inner]' signal.duration=4 \
