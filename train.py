@@ -173,11 +173,9 @@ def build_data(cfg) -> dict:
 
 def build_model(cfg, length: int, length_name: str = "data.length"):
     """The network of ``cfg.model``, checked against the input length."""
-    from models.cnn1d import WDCNN
+    from models.cnn1d import WDCNN, tied_to_length
 
-    net = dict(_container(cfg.model.net))
-    if net.get("spectrum_bins"):  # the spectral branch's bins are tied to one length
-        net["input_length"] = int(length)
+    net = tied_to_length(_container(cfg.model.net), length)
     try:
         model = WDCNN(**net)
     except (TypeError, ValueError) as err:

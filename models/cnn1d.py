@@ -138,9 +138,9 @@ class WDCNN(nn.Module):
             self._check_spectrum(spectrum_bins, spectrum_floor_db, input_length)
         width = c_in
         if self.spectrum_bins:
-            self.spectrum, spectrum_width = self._spectrum_branch(
+            self.spectrum = self._spectrum_branch(
                 in_channels, tuple(int(c) for c in spectrum_channels), pool, hidden)
-            width += spectrum_width
+            width += hidden
         self.shared = nn.Sequential(nn.Linear(width, hidden), nn.ReLU(inplace=True),
                                     nn.Dropout(float(dropout)))
         self.presence = nn.Linear(hidden, n_kinds)
@@ -169,7 +169,7 @@ class WDCNN(nn.Module):
         return bins, float(floor_db)
 
     def _spectrum_branch(self, c_in: int, channels: tuple[int, ...], pool: int,
-                         hidden: int) -> tuple[nn.Module, int]:
+                         hidden: int) -> nn.Module:
         if not channels or min(channels) < 1:
             raise ValueError(f"spectrum_channels = {list(channels)}: accepted one or more "
                              "integers >= 1")
@@ -183,7 +183,7 @@ class WDCNN(nn.Module):
             c_in = c_out
         flat = c_in * (self.spectrum_bins // pool ** len(channels))
         layers += [nn.Flatten(), nn.Linear(flat, hidden), nn.ReLU(inplace=True)]
-        return nn.Sequential(*layers), hidden
+        return nn.Sequential(*layers)
 
     def log_spectrum(self, x: torch.Tensor) -> torch.Tensor:
         """The branch's input: (batch, C, spectrum_bins) dB re total power, floored, / |floor|.
@@ -264,6 +264,18 @@ class WDCNN(nn.Module):
         """Number of (trainable) parameters."""
         return int(sum(p.numel() for p in self.parameters()
                        if p.requires_grad or not trainable_only))
+
+
+def tied_to_length(net: dict, input_length: int) -> dict:
+    """``WDCNN`` keyword arguments ``net`` for inputs of ``input_length`` samples.
+
+    The spectral branch's bins are tied to one input length, so a network with
+    one gets ``input_length`` too; any other is left as it is.
+    """
+    net = dict(net or {})
+    if net.get("spectrum_bins"):
+        net["input_length"] = int(input_length)
+    return net
 
 
 def masked_shares(logits: torch.Tensor, present: torch.Tensor) -> torch.Tensor:

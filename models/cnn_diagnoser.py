@@ -46,7 +46,7 @@ from datasets.labels import N_KINDS
 from datasets.torch_dataset import NORMALIZE, normalise
 
 from .base import Diagnosis, Records, best_threshold, check_labels
-from .cnn1d import WDCNN, masked_shares
+from .cnn1d import WDCNN, masked_shares, tied_to_length
 
 CHECKPOINT_FORMAT = "planet-bearing-ias/cnn/1"
 MONITORS = {"val_loss": "min", "val_bce": "min", "val_contribution": "min",
@@ -656,10 +656,7 @@ class CNNDiagnoser:
     # -- fit / predict --------------------------------------------------------------------
 
     def _build(self, input_length: int) -> WDCNN:
-        kwargs = dict(self.net or {})
-        if kwargs.get("spectrum_bins"):  # the spectral branch's bins are tied to one length
-            kwargs["input_length"] = int(input_length)
-        net = WDCNN(**kwargs)
+        net = WDCNN(**tied_to_length(self.net, input_length))
         net.check_length(int(input_length), self._length_name())
         return net
 
@@ -769,10 +766,8 @@ class CNNDiagnoser:
 
     def meta(self) -> dict:
         """What :meth:`from_checkpoint` needs besides the weights."""
-        net = dict(self.net or {})
-        if net.get("spectrum_bins"):
-            net["input_length"] = int(self.input_length_)
-        return {"net": net, "input_length": self.input_length_,
+        return {"net": tied_to_length(self.net, self.input_length_),
+                "input_length": self.input_length_,
                 "fs": self.fs_, "thresholds": [float(t) for t in self.thresholds_],
                 "preprocess": {"length": self.length, "window": self.window, "hop": self.hop,
                                "normalize": self.normalize, "order_domain": self.order_domain,
