@@ -9,8 +9,9 @@ picks its epoch on a validation part of that split, or loaded from a
 ``train.py`` checkpoint, in which case the splits are that run's own,
 ``splits.json``, and the baselines fit on its training and validation
 records), then scored on the test split (with ``--cnn-hop``, a checkpoint's CNN
-averages its scores over every window of its input length in each record),
-clean and at each
+averages its scores over every window of its input length in each record;
+with ``--cnn-whole``, a network that takes any length, such as
+``model=wdcnn_welch``, reads each whole record at once), clean and at each
 SNR (white noise at that SNR on the power of each record's IAS
 fluctuation, :func:`datasets.torch_dataset.add_noise`, seeded per record),
 and on the records whose operating conditions lie above the training range
@@ -77,6 +78,17 @@ def checkpoint_splits(checkpoint, data_path, by: str = "record") -> dict:
     return {k: np.asarray(saved[k], dtype=np.int64) for k in ("train", "val", "test")}
 
 
+def takes_any_length(checkpoint) -> None:
+    """Raise ValueError unless the checkpoint's network takes inputs of any length."""
+    from models.cnn_diagnoser import CNNDiagnoser
+
+    fixed = CNNDiagnoser.from_checkpoint(checkpoint, device="cpu").model_.fixed_length
+    if fixed is not None:
+        raise ValueError(f"--cnn-whole: {checkpoint} takes inputs of exactly {fixed} samples "
+                         "(its spectral branch has no spectrum_segment); use --cnn-hop, or "
+                         "train with model=wdcnn_welch")
+
+
 def methods(case, args, checkpoint=None):
     from models.cnn_diagnoser import CNNDiagnoser
     from models.coherence import CoherenceDiagnoser
@@ -86,6 +98,8 @@ def methods(case, args, checkpoint=None):
         cnn = CNNDiagnoser.from_checkpoint(checkpoint)
         if args.cnn_hop:  # every window of the network's input length, each whole record
             cnn.length, cnn.window, cnn.hop = None, cnn.input_length_, args.cnn_hop
+        if args.cnn_whole:  # each whole record, one input
+            cnn.length, cnn.window, cnn.whole = None, None, True
     else:
         cnn = CNNDiagnoser(window=args.window, hop=args.window // 2, epochs=args.epochs,
                            seed=args.seed)
@@ -166,6 +180,10 @@ def main(argv=None) -> int:
                         help="a checkpoint's CNN scores every window of its input length, "
                              "this many samples apart, over each whole record, and averages "
                              "them (default: the centre crop it was trained on)")
+    parser.add_argument("--cnn-whole", action="store_true",
+                        help="a checkpoint's CNN reads each whole record as one input (a "
+                             "network that takes any length: a spectral branch with "
+                             "spectrum_segment, e.g. model=wdcnn_welch)")
     parser.add_argument("--snr", nargs="+", type=float,
                         default=[math.inf, 10.0, 0.0, -5.0])
     parser.add_argument("--fractions", nargs=3, type=float, default=[0.7, 0.0, 0.3],
@@ -183,10 +201,17 @@ def main(argv=None) -> int:
                                                               or args.cnn_operating_checkpoint)):
         parser.error(f"--cnn-hop {args.cnn_hop}: accepted an integer >= 1 [samples], with "
                      "--cnn-checkpoint or --cnn-operating-checkpoint")
+    checkpoints = [c for c in (args.cnn_checkpoint, args.cnn_operating_checkpoint) if c]
+    if args.cnn_whole and (args.cnn_hop is not None or not checkpoints):
+        parser.error("--cnn-whole: accepted with --cnn-checkpoint or "
+                     "--cnn-operating-checkpoint, and without --cnn-hop")
     try:  # every check before any work
         split, by_op = (checkpoint_splits(ckpt, args.data[0], by) if ckpt else None
                         for ckpt, by in ((args.cnn_checkpoint, "record"),
                                          (args.cnn_operating_checkpoint, "operating")))
+        if args.cnn_whole:
+            for ckpt in checkpoints:
+                takes_any_length(ckpt)
     except ValueError as err:
         parser.error(str(err))
     data = load_arrays(args.data[0])

@@ -22,7 +22,15 @@ network learn *which* orders they stand at (in the order domain they stand
 at the same bins at every speed). The floor makes a clean input look like
 one at a high SNR, so clean test signals are not outside what was trained.
 The branch's features join the trunk's before the shared layer. Its bins
-are tied to one input length (``input_length``, required with it).
+are tied to one length: by default the input's (``input_length``,
+required, and the network takes inputs of exactly that length); with
+``spectrum_segment`` the length of a segment, and the branch reads the
+mean, over segments every ``spectrum_hop`` samples across the input, of
+their log spectra (Welch's averaging, in dB). The network then takes any
+input of at least one segment, so a whole record can be read at once: the
+noise's scatter in each bin shrinks with the number of segments averaged,
+while the mean of a log spectrum does not depend on that number, so a
+network trained on short inputs reads long ones on the same scale.
 
 Two heads share a small fully connected layer:
 
@@ -87,6 +95,12 @@ class WDCNN(nn.Module):
     spectrum_channels : sequence of int
         Output channels of the branch's convolutions (5 bins wide, each with
         batch norm, ReLU and max pooling by 2).
+    spectrum_segment : int, optional
+        Segment length of the branch's averaged log spectrum [samples]; None:
+        one segment, the whole input of ``input_length`` samples.
+    spectrum_hop : int, optional
+        Step between segments [samples], 1 to ``spectrum_segment`` (None: an
+        eighth of the segment).
 
     Raises
     ------
@@ -100,7 +114,8 @@ class WDCNN(nn.Module):
                  pool: int = 2, hidden: int = 100, dropout: float = 0.1,
                  n_kinds: int = N_KINDS, input_length: int | None = None,
                  spectrum_bins: int = 0, spectrum_floor_db: float = -60.0,
-                 spectrum_channels: Sequence[int] = (16, 32, 32)):
+                 spectrum_channels: Sequence[int] = (16, 32, 32),
+                 spectrum_segment: int | None = None, spectrum_hop: int | None = None):
         super().__init__()
         channels = tuple(int(c) for c in channels)
         for name, value in (("in_channels", in_channels), ("first_kernel", first_kernel),
@@ -134,8 +149,11 @@ class WDCNN(nn.Module):
             c_in = c_out
         self.features = nn.Sequential(*layers)
         self.input_length = input_length
-        self.spectrum_bins, self.spectrum_floor_db = \
-            self._check_spectrum(spectrum_bins, spectrum_floor_db, input_length)
+        self.spectrum_segment, self.spectrum_hop = \
+            self._check_segment(spectrum_segment, spectrum_hop)
+        self.spectrum_bins, self.spectrum_floor_db = self._check_spectrum(
+            spectrum_bins, spectrum_floor_db, self.spectrum_segment or input_length,
+            "spectrum_segment" if self.spectrum_segment else "input_length")
         width = c_in
         if self.spectrum_bins:
             self.spectrum = self._spectrum_branch(
@@ -152,7 +170,26 @@ class WDCNN(nn.Module):
     # -- the spectral branch ----------------------------------------------------------------
 
     @staticmethod
-    def _check_spectrum(bins, floor_db, input_length) -> tuple[int, float]:
+    def _check_segment(segment, hop) -> tuple[int | None, int | None]:
+        def integer(v):
+            return isinstance(v, int) and not isinstance(v, bool)
+
+        if segment is None:
+            if hop is not None:
+                raise ValueError(f"spectrum_hop = {hop!r}: accepted only with a "
+                                 "spectrum_segment")
+            return None, None
+        if not integer(segment) or segment < 2:
+            raise ValueError(f"spectrum_segment = {segment!r}: accepted an integer >= 2 "
+                             "(samples) or None (the whole input)")
+        hop = segment // 8 or 1 if hop is None else hop
+        if not integer(hop) or not 1 <= hop <= segment:
+            raise ValueError(f"spectrum_hop = {hop!r}: accepted an integer, 1 <= hop <= "
+                             f"spectrum_segment = {segment}")
+        return segment, hop
+
+    @staticmethod
+    def _check_spectrum(bins, floor_db, input_length, name="input_length") -> tuple[int, float]:
         if isinstance(bins, bool) or not isinstance(bins, int) or bins < 0:
             raise ValueError(f"spectrum_bins = {bins!r}: accepted an integer >= 0 (0: none)")
         if not bins:
@@ -161,11 +198,12 @@ class WDCNN(nn.Module):
             raise ValueError(f"spectrum_floor_db = {floor_db!r}: accepted -200 <= dB < 0")
         if input_length is None:
             raise ValueError("input_length = None: the spectral branch (spectrum_bins = "
-                             f"{bins}) needs the input length its bins are tied to")
+                             f"{bins}) needs the input length its bins are tied to, or a "
+                             "spectrum_segment")
         if isinstance(input_length, bool) or not isinstance(input_length, int) \
                 or not 1 <= bins <= input_length // 2:
-            raise ValueError(f"spectrum_bins = {bins}: accepted 1 <= bins <= input_length "
-                             f"// 2 = {int(input_length) // 2}")
+            raise ValueError(f"spectrum_bins = {bins}: accepted 1 <= bins <= {name} // 2 = "
+                             f"{int(input_length) // 2}")
         return bins, float(floor_db)
 
     def _spectrum_branch(self, c_in: int, channels: tuple[int, ...], pool: int,
@@ -188,18 +226,22 @@ class WDCNN(nn.Module):
     def log_spectrum(self, x: torch.Tensor) -> torch.Tensor:
         """The branch's input: (batch, C, spectrum_bins) dB re total power, floored, / |floor|.
 
-        Computed in float32, also under autocast (FFT of any length).
+        Each segment's spectrum is re its own total power; with
+        ``spectrum_segment``, the mean over the segments of x (a tail shorter
+        than ``spectrum_hop`` is left out). Computed in float32, also under
+        autocast (FFT of any length).
         """
         with torch.autocast(device_type=x.device.type, enabled=False):
-            x = x.float()
+            segment = self.spectrum_segment or x.shape[-1]
+            x = x.float().unfold(-1, segment, self.spectrum_hop or segment)  # (B, C, n, seg)
             x = x - x.mean(dim=-1, keepdim=True)
-            window = torch.hann_window(x.shape[-1], device=x.device)  # DFT-even
+            window = torch.hann_window(segment, device=x.device)  # DFT-even
             power = torch.fft.rfft(x * window, dim=-1).abs().square()[..., 1:]
             total = power.sum(dim=-1, keepdim=True).clamp_min(torch.finfo(power.dtype).tiny)
             db = 10.0 * torch.log10((power[..., :self.spectrum_bins] / total)
                                     .clamp_min(10.0 ** (self.spectrum_floor_db / 10.0)))
             # 0 at the floor, 1 for a bin holding all the power: inputs of order one.
-            return (db - self.spectrum_floor_db) / -self.spectrum_floor_db
+            return ((db - self.spectrum_floor_db) / -self.spectrum_floor_db).mean(dim=-2)
 
     # -- lengths --------------------------------------------------------------------------
 
@@ -228,8 +270,24 @@ class WDCNN(nn.Module):
         return lo
 
     def min_length(self) -> int:
-        """The shortest input [samples] that leaves one step after the last pooling."""
-        return self._min_length
+        """The shortest input [samples]: one step after the last pooling, one segment."""
+        return max(self._min_length, self.spectrum_segment or 0)
+
+    @property
+    def fixed_length(self) -> int | None:
+        """The one input length the network takes, or None where it takes any >= min_length."""
+        return self.input_length if self.spectrum_bins and not self.spectrum_segment else None
+
+    def used_length(self, n: int) -> int:
+        """The longest input of at most n samples whose every sample the network reads.
+
+        With a segmented spectral branch, one segment plus whole hops (so that
+        records of nearly equal length batch together); n otherwise.
+        """
+        if not (self.spectrum_bins and self.spectrum_segment) or n < self.spectrum_segment:
+            return int(n)
+        return self.spectrum_segment + (n - self.spectrum_segment) // self.spectrum_hop \
+            * self.spectrum_hop
 
     def check_length(self, length, name: str = "input_length") -> int:
         """Raise ValueError naming ``name`` if ``length`` is too short for the network."""
@@ -241,6 +299,9 @@ class WDCNN(nn.Module):
                 f"samples (first kernel {self.first_kernel}, stride {self.first_stride}, "
                 f"{len(self.channels)} poolings by {self.pool}); use a longer input or a "
                 "smaller first_stride / fewer channels")
+        if self.spectrum_segment and length < self.spectrum_segment:
+            raise ValueError(f"{name} = {length}: the spectral branch needs at least one "
+                             f"segment, spectrum_segment = {self.spectrum_segment} samples")
         return length
 
     # -- forward --------------------------------------------------------------------------
@@ -253,9 +314,10 @@ class WDCNN(nn.Module):
         self.check_length(int(x.shape[-1]), "input length")
         h = self.features(x).mean(dim=-1)
         if self.spectrum_bins:
-            if x.shape[-1] != self.input_length:
+            if self.fixed_length is not None and x.shape[-1] != self.fixed_length:
                 raise ValueError(f"input length {x.shape[-1]}: the spectral branch takes "
-                                 f"exactly input_length = {self.input_length} samples")
+                                 f"exactly input_length = {self.input_length} samples "
+                                 "(a spectrum_segment would let it take any longer input)")
             h = torch.cat([h, self.spectrum(self.log_spectrum(x))], dim=-1)
         h = self.shared(h)
         return self.presence(h), self.contribution(h)
@@ -269,11 +331,11 @@ class WDCNN(nn.Module):
 def tied_to_length(net: dict, input_length: int) -> dict:
     """``WDCNN`` keyword arguments ``net`` for inputs of ``input_length`` samples.
 
-    The spectral branch's bins are tied to one input length, so a network with
-    one gets ``input_length`` too; any other is left as it is.
+    A spectral branch without segments has its bins tied to the input length,
+    so a network with one gets ``input_length`` too; any other is left as it is.
     """
     net = dict(net or {})
-    if net.get("spectrum_bins"):
+    if net.get("spectrum_bins") and not net.get("spectrum_segment"):
         net["input_length"] = int(input_length)
     return net
 

@@ -167,19 +167,40 @@ class EpochShuffle(torch.utils.data.Sampler):
 class ArrayItems(torch.utils.data.Dataset):
     """Preprocessed windows in memory, served like IASDataset's dict items."""
 
-    def __init__(self, signals: np.ndarray, kinds: np.ndarray, contributions: np.ndarray,
+    def __init__(self, signals, kinds: np.ndarray, contributions: np.ndarray,
                  record: np.ndarray):
-        self.signals = torch.from_numpy(np.ascontiguousarray(signals, np.float32))
+        # (m, L) for inputs of one length, a list of 1D arrays for whole records
+        self.signals = torch.from_numpy(np.ascontiguousarray(signals, np.float32)) \
+            if isinstance(signals, np.ndarray) else \
+            [torch.from_numpy(np.ascontiguousarray(x, np.float32)) for x in signals]
         self.kinds = torch.from_numpy(np.asarray(kinds, np.float32))
         self.contributions = torch.from_numpy(np.asarray(contributions, np.float32))
         self.record = torch.from_numpy(np.asarray(record, np.int64))
 
     def __len__(self) -> int:
-        return self.signals.shape[0]
+        return len(self.signals)
 
     def __getitem__(self, i):
         return {"signal": self.signals[i][None, :], "kinds": self.kinds[i],
                 "contributions": self.contributions[i], "record": self.record[i]}
+
+
+class LengthBatches(torch.utils.data.Sampler):
+    """Batches of at most ``batch_size`` items of one length each, lengths in first-seen order."""
+
+    def __init__(self, lengths, batch_size: int):
+        lengths = np.asarray(lengths, np.int64)
+        _, first, inverse = np.unique(lengths, return_index=True, return_inverse=True)
+        self.batches = [chunk.tolist()
+                        for group in np.argsort(first, kind="stable")
+                        for members in [np.flatnonzero(inverse == group)]
+                        for chunk in np.array_split(members, -(-members.size // batch_size))]
+
+    def __iter__(self):
+        return iter(self.batches)
+
+    def __len__(self) -> int:
+        return len(self.batches)
 
 
 def _set_epoch(loader, epoch: int) -> None:
@@ -559,6 +580,12 @@ class CNNDiagnoser:
         ``length=None`` every record gives all the windows its own length
         holds (in the order domain, faster records more), and a record's
         scores are the mean over its windows.
+    whole : bool
+        Predict on each record whole: one input per record at its own length
+        (cut to :meth:`WDCNN.used_length`, centred), batched by length. For a
+        network that takes any input length (a spectral branch with
+        ``spectrum_segment``, or none); training still needs one length, so
+        :meth:`fit` crops as ``length`` says. Not with ``window``.
     normalize : {"none", "standardize", "nominal"}
         :func:`normalise` of each input, as IASDataset's ``normalize``.
     order_domain : bool
@@ -588,7 +615,7 @@ class CNNDiagnoser:
     """
 
     def __init__(self, *, length: int | None = None, window: int | None = None,
-                 hop: int | None = None, normalize: str = "standardize",
+                 hop: int | None = None, whole: bool = False, normalize: str = "standardize",
                  order_domain: bool = False, samples_per_rev: int = 1024,
                  net: dict | None = None, epochs: int = 30, batch_size: int = 32,
                  lr: float = 1e-3, weight_decay: float = 1e-4,
@@ -598,6 +625,7 @@ class CNNDiagnoser:
         self.length = length
         self.window = window
         self.hop = hop
+        self.whole = whole
         self.normalize = normalize
         self.order_domain = order_domain
         self.samples_per_rev = samples_per_rev
@@ -622,8 +650,7 @@ class CNNDiagnoser:
             return "window"
         return "length" if self.length is not None else "the records' length (length=None)"
 
-    def preprocess(self, records: Records) -> tuple[np.ndarray, np.ndarray]:
-        """Network inputs of the records, (m, L) float32, and the record of each input."""
+    def _signals(self, records: Records) -> list[np.ndarray]:
         if self.normalize not in NORMALIZE:
             raise ValueError(f"normalize = {self.normalize!r}: accepted one of {NORMALIZE}")
         signals = list(records.signals)
@@ -632,6 +659,32 @@ class CNNDiagnoser:
 
             signals = [angular_resample(x, x, records.fs, self.samples_per_rev)[1]
                        for x in signals]
+        return signals
+
+    def whole_records(self, records: Records) -> list[np.ndarray]:
+        """Each record whole as the fitted network reads it (``whole``): 1D float32 arrays."""
+        self._check_fitted()
+        if self.window is not None:
+            raise ValueError(f"whole = True with window = {self.window}: accepted one of them")
+        if self.model_.fixed_length is not None:
+            raise ValueError("whole = True: this network takes inputs of exactly "
+                             f"{self.model_.fixed_length} samples only (its spectral branch "
+                             "has no spectrum_segment)")
+        items = []
+        for x in self._signals(records):
+            n = self.model_.used_length(x.size)
+            self.model_.check_length(n, "a record's length (whole=True)")
+            items.append(normalise(x[(x.size - n) // 2:][:n], self.normalize)
+                         .astype(np.float32))
+        return items
+
+    def preprocess(self, records: Records) -> tuple[np.ndarray, np.ndarray]:
+        """Network inputs of the records, (m, L) float32, and the record of each input.
+
+        Inputs of one length, as :meth:`fit` trains on; see :meth:`whole_records`
+        for the inputs of ``whole``.
+        """
+        signals = self._signals(records)
         shortest = min(x.size for x in signals)
         length = self.length if self.length is not None else shortest
         if length > shortest:
@@ -752,15 +805,24 @@ class CNNDiagnoser:
         if self.fs_ is not None and records.fs != self.fs_:
             raise ValueError(f"records at fs = {records.fs} Hz: this network was trained at "
                              f"{self.fs_} Hz")
-        x, owner = self.preprocess(records)
-        self.model_.check_length(int(x.shape[1]), self._length_name())
-        dummy = np.zeros((x.shape[0], N_KINDS))
-        out = run_batches(self.model_, self._loader(ArrayItems(x, dummy, dummy, owner), False,
-                                                    self.device_),
-                          device=self.device_, amp=self.amp, collect=True)
+        if self.whole:
+            x = self.whole_records(records)
+            owner = np.arange(len(x))
+            sampler = {"batch_sampler": LengthBatches([v.size for v in x], self.batch_size)}
+        else:
+            x, owner = self.preprocess(records)
+            self.model_.check_length(int(x.shape[1]), self._length_name())
+            sampler = {"batch_size": self.batch_size}
+        dummy = np.zeros((len(x), N_KINDS))
+        loader = torch.utils.data.DataLoader(ArrayItems(x, dummy, dummy, owner), **sampler,
+                                             pin_memory=self.device_.type == "cuda")
+        out = run_batches(self.model_, loader, device=self.device_, amp=self.amp, collect=True)
         agg = by_record(out, self.thresholds_)
-        assert np.array_equal(agg["record"], np.arange(len(records)))
-        return agg["diagnosis"]
+        order = np.argsort(agg["record"])  # batches by length may reorder the records
+        assert np.array_equal(agg["record"][order], np.arange(len(records)))
+        d = agg["diagnosis"]
+        return Diagnosis(kinds=d.kinds[order], scores=d.scores[order],
+                         contributions=d.contributions[order])
 
     # -- persistence ----------------------------------------------------------------------
 
@@ -770,6 +832,7 @@ class CNNDiagnoser:
                 "input_length": self.input_length_,
                 "fs": self.fs_, "thresholds": [float(t) for t in self.thresholds_],
                 "preprocess": {"length": self.length, "window": self.window, "hop": self.hop,
+                               "whole": self.whole,
                                "normalize": self.normalize, "order_domain": self.order_domain,
                                "samples_per_rev": self.samples_per_rev}}
 

@@ -58,3 +58,35 @@ def test_a_hop_without_a_checkpoint_or_below_one_is_refused(tmp_path, capsys):
         with pytest.raises(SystemExit):
             bench.main(["--data", str(data), *argv])
         assert "--cnn-hop" in capsys.readouterr().err
+
+
+def test_whole_records_need_a_checkpoint_whose_network_takes_any_length(tmp_path, capsys):
+    import torch
+
+    from models.base import Records
+    from models.cnn_diagnoser import CNNDiagnoser
+
+    bench = load_benchmark("diagnosis")
+    data = tmp_path / "d.h5"
+    rng = np.random.default_rng(0)
+    records = Records(10.0 + rng.standard_normal((8, 1024)), 5120.0)
+    labels = {"kinds": rng.random((8, 6)) < 0.5}
+    net = {"first_kernel": 32, "first_stride": 8, "channels": (8, 16, 16, 16),
+           "spectrum_bins": 64, "spectrum_channels": (4, 4)}
+    with torch.random.fork_rng():
+        fixed = CNNDiagnoser(epochs=1, device="cpu", val_fraction=0, net=net) \
+            .fit(records, labels)
+        free = CNNDiagnoser(epochs=1, device="cpu", val_fraction=0,
+                            net={**net, "spectrum_segment": 256}).fit(records, labels)
+    checkpoint = _run(tmp_path, [data])
+    free.save(checkpoint)
+    bench.takes_any_length(checkpoint)  # accepted
+    fixed.save(checkpoint)
+    with pytest.raises(ValueError, match="--cnn-whole: .*best.pt takes inputs of exactly "
+                                         "1024 samples"):
+        bench.takes_any_length(checkpoint)
+    for argv in (["--cnn-whole"], ["--cnn-whole", "--cnn-checkpoint", str(checkpoint)],
+                 ["--cnn-whole", "--cnn-hop", "256", "--cnn-checkpoint", str(checkpoint)]):
+        with pytest.raises(SystemExit):  # refused before any work, by argparse
+            bench.main(["--data", str(data), *argv])
+        assert "--cnn-whole" in capsys.readouterr().err

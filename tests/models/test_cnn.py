@@ -109,6 +109,44 @@ def test_the_spectral_branch_reads_a_log_power_spectrum():
                                   channels=(8, 16, 16, 16)).n_params()
 
 
+def test_segments_average_the_log_spectrum_and_shrink_its_scatter():
+    """With spectrum_segment the branch reads the mean of its segments' log spectra. For
+    white Gaussian noise one periodogram bin is exponential, so its dB scatter by
+    10 / ln 10 * pi / sqrt(6) = 5.57 dB; the mean over K independent segments (hop =
+    segment: no overlap) scatters by 5.57 / sqrt(K) dB."""
+    segment, k, floor = 1024, 16, -200.0
+    common = {"first_kernel": 32, "first_stride": 8, "channels": (8, 16, 16, 16),
+              "spectrum_bins": 400, "spectrum_floor_db": floor, "spectrum_channels": (4, 4)}
+    one = WDCNN(**common, input_length=segment)
+    many = WDCNN(**common, spectrum_segment=segment, spectrum_hop=segment)
+    x = torch.randn(8, 1, k * segment, generator=torch.Generator().manual_seed(0))
+    by_segment = torch.stack([one.log_spectrum(x[..., i * segment:(i + 1) * segment])
+                              for i in range(k)]).mean(0)
+    torch.testing.assert_close(many.log_spectrum(x), by_segment, atol=1e-5, rtol=0)
+    scatter = 5.57 / -floor  # [dB] in the branch's units
+    # the dB re total power move with each segment's power: deviations from the bin mean
+    assert one.log_spectrum(x[..., :segment]).std().item() == \
+        pytest.approx(scatter, rel=0.05)
+    assert many.log_spectrum(x).std().item() == pytest.approx(scatter / np.sqrt(k), rel=0.08)
+    # any input of at least one segment; a tail shorter than a hop is left out
+    assert many.fixed_length is None and many.min_length() == segment
+    assert many.used_length(3 * segment + 100) == 3 * segment
+    torch.testing.assert_close(many.log_spectrum(x[..., :3 * segment + 100]),
+                               many.log_spectrum(x[..., :3 * segment]))
+    with pytest.raises(ValueError, match="input length = 1000: the spectral branch needs at "
+                                         "least one segment, spectrum_segment = 1024"):
+        many(x[..., :1000])
+    with pytest.raises(ValueError, match=r"spectrum_hop = 2048: accepted an integer, 1 <= "
+                                         r"hop <= spectrum_segment = 1024"):
+        WDCNN(**common, spectrum_segment=segment, spectrum_hop=2048)
+    with pytest.raises(ValueError, match=r"spectrum_bins = 400: accepted 1 <= bins <= "
+                                         r"spectrum_segment // 2 = 256"):
+        WDCNN(**common, spectrum_segment=512)
+    with pytest.raises(ValueError, match="spectrum_hop = 8: accepted only with a "
+                                         "spectrum_segment"):
+        WDCNN(**common, input_length=segment, spectrum_hop=8)
+
+
 def test_the_spectral_branch_checks_its_settings():
     base = {"first_kernel": 32, "first_stride": 8, "channels": (8, 16, 16, 16)}
     with pytest.raises(ValueError, match="input_length = None: the spectral branch"):
@@ -275,6 +313,43 @@ def test_windows_the_order_domain_and_tuned_thresholds():
         logits, _ = whole.model_(torch.from_numpy(items[owner == 0])[:, None])
     np.testing.assert_allclose(whole.predict(records).scores[0],
                                torch.sigmoid(logits).double().mean(0).numpy(), rtol=1e-5)
+
+
+def test_whole_records_are_read_at_once_batched_by_length(tmp_path):
+    """whole=True: one input per record at its own length (order domain: faster records
+    are longer), cut to one segment plus whole hops; the scores are the network's on that
+    input, in the records' order, however the lengths batch."""
+    from sim.analysis import angular_resample
+
+    records, labels, _ = learnable(24, seed=7)
+    net = {"first_kernel": 32, "first_stride": 8, "channels": (8, 16, 16, 16),
+           "spectrum_bins": 64, "spectrum_channels": (4, 4), "spectrum_segment": 256,
+           "spectrum_hop": 32}
+    diag = CNNDiagnoser(order_domain=True, samples_per_rev=1024, length=320, whole=True,
+                        epochs=1, batch_size=5, device="cpu", net=net).fit(records, labels)
+    assert diag.input_length_ == 320  # trained on crops of one length
+    items = diag.whole_records(records)
+    sizes = [angular_resample(x, x, records.fs, 1024)[1].size for x in records.signals]
+    assert [v.size for v in items] == [256 + (n - 256) // 32 * 32 for n in sizes]
+    assert len({v.size for v in items}) > 1
+    scores = diag.predict(records).scores
+    with torch.no_grad():
+        for i in (0, 7, 23):
+            logits, _ = diag.model_(torch.from_numpy(items[i])[None, None])
+            np.testing.assert_allclose(scores[i], torch.sigmoid(logits)[0].double().numpy(),
+                                       rtol=1e-5)
+    loaded = CNNDiagnoser.from_checkpoint(diag.save(tmp_path / "cnn.pt"), device="cpu")
+    assert loaded.whole  # its batches are larger: equal up to float rounding
+    np.testing.assert_allclose(loaded.predict(records).scores, scores, rtol=1e-6)
+
+    fixed = CNNDiagnoser(whole=True, epochs=1, device="cpu",
+                         net={**net, "spectrum_segment": None, "spectrum_hop": None})
+    with pytest.raises(ValueError, match="whole = True: this network takes inputs of exactly "
+                                         "1024 samples only"):
+        fixed.fit(records, labels).predict(records)
+    loaded.window = 256
+    with pytest.raises(ValueError, match="whole = True with window = 256: accepted one"):
+        loaded.predict(records)
 
 
 def test_bad_input_raises(fitted, tmp_path):
