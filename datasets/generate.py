@@ -28,7 +28,7 @@ from sim import ParameterError
 from . import executors
 from .labels import class_name
 from .schema import GenerateConfig, load_config
-from .store import PartStore, StoreError, assemble
+from .store import PartStore, StoreError, assemble, stored_records
 
 CONFIG_DIR = Path(__file__).resolve().parent.parent / "configs"
 EXIT_CONFIG = 2
@@ -47,6 +47,7 @@ class Summary:
     output: Path
     written: int
     skipped: int
+    reused: int = 0
     failures: dict = field(default_factory=dict)
     seconds: float = 0.0
     file_bytes: int = 0
@@ -54,8 +55,8 @@ class Summary:
 
     def report(self) -> str:
         lines = [f"output      : {self.output}",
-                 f"records     : {self.written} written ({self.skipped} already done), "
-                 f"{len(self.failures)} failed",
+                 f"records     : {self.written} written ({self.skipped} already done, "
+                 f"{self.reused} copied from dataset.reuse), {len(self.failures)} failed",
                  f"time        : {self.seconds:.1f} s",
                  f"file size   : {self.file_bytes / 2**20:.2f} MiB"]
         for index, reason in sorted(self.failures.items())[:10]:
@@ -85,6 +86,7 @@ def generate(config: GenerateConfig) -> Summary:
 
     ds = config.dataset
     start = time.perf_counter()
+    reusable = {path: _reusable(config, path) for path in ds.reuse}  # checked before any work
     parts = PartStore(ds.output)
     config_yaml = OmegaConf.to_yaml(OmegaConf.create(config.resolved))
     fingerprint = config.fingerprint()
@@ -94,6 +96,12 @@ def generate(config: GenerateConfig) -> Summary:
         summary = _summarise(config, parts, written=0, skipped=ds.n_records, start=start)
         parts.remove()  # open() made the work directory again; it holds nothing to keep
         return summary
+    reused = 0
+    for path, indices in reusable.items():
+        copy = sorted(set(indices) - parts.done())
+        for record in stored_records(path, copy):
+            parts.write(record)
+        reused += len(copy)
     done = parts.done()
     # A rerun also gives the records that failed last time another chance.
     todo = [i for i in range(ds.n_records) if i not in done]
@@ -120,11 +128,42 @@ def generate(config: GenerateConfig) -> Summary:
     finished = sorted(parts.done())
     assemble(parts, finished, fs=config.base_case().signal.fs, config_yaml=config_yaml,
              fingerprint=fingerprint)
-    summary = _summarise(config, parts, written=written, skipped=len(done), start=start)
+    summary = _summarise(config, parts, written=written, skipped=len(done) - reused,
+                         start=start)
+    summary.reused = reused
     _figure(summary, parts.output)
     if not summary.failures:
         parts.remove()
     return summary
+
+
+def _reusable(config: GenerateConfig, path) -> list[int]:
+    """Indices below n_records of the records in ``path``, a file of the same records.
+
+    Raises
+    ------
+    datasets.store.StoreError
+        If ``path`` is missing, unreadable, or made by a config that differs
+        in more than ``n_records`` (name, output).
+    """
+    import h5py
+    from omegaconf import OmegaConf
+
+    from .schema import fingerprint_of
+
+    try:
+        with h5py.File(path, "r") as f:
+            stored = OmegaConf.to_container(OmegaConf.create(f.attrs["config"]))
+            indices = [int(i) for i in f["records/index"][:]]
+    except (OSError, KeyError) as err:
+        raise StoreError(f"dataset.reuse: {path} is not a finished dataset file ({err})") \
+            from None
+    theirs = fingerprint_of(stored, ("n_records",))
+    if theirs != config.fingerprint(("n_records",)):
+        raise StoreError(f"dataset.reuse: {path} holds other records (its config differs "
+                         "from this one in more than dataset.n_records); accepted files "
+                         "made by this config with any n_records")
+    return [i for i in indices if i < config.dataset.n_records]
 
 
 def _summarise(config, parts: PartStore, *, written: int, skipped: int,

@@ -164,6 +164,10 @@ class DatasetConfig:
     coherence_band: list[float] = field(default_factory=lambda: [0.0, 1000.0])
     """Band [Hz] the coherence is averaged over (see sim.analysis.fault_contributions)."""
     max_retries: int = 2
+    reuse: list[str] = field(default_factory=list)
+    """Finished dataset files whose records are copied instead of simulated: made by a
+    config that differs from this one at most in ``n_records`` (and name, output), so
+    that their record i is this config's record i (each is drawn from (seed, i))."""
     faults: FaultSpace = field(default_factory=FaultSpace)
     severity: SeveritySpace = field(default_factory=SeveritySpace)
 
@@ -238,16 +242,25 @@ class GenerateConfig:
             "input_speed_rpm": float(sum(self.operating.input_speed_rpm) / 2),
             "load_torque": float(sum(self.operating.load_torque) / 2)}})
 
-    def fingerprint(self) -> str:
-        """Hash of everything that determines the records (not where or how they run)."""
-        import hashlib
-        import json
+    def fingerprint(self, ignore: tuple[str, ...] = ()) -> str:
+        """Hash of everything that determines the records (not where or how they run).
 
-        content = {k: v for k, v in self.resolved.items() if k != "executor"}
-        content["dataset"] = {k: v for k, v in content["dataset"].items()
-                              if k not in ("output", "overwrite", "name")}
-        return hashlib.sha256(json.dumps(content, sort_keys=True, default=str)
-                              .encode()).hexdigest()[:16]
+        ``ignore``: ``dataset`` fields left out as well (``("n_records",)``: the
+        hash that two configs share when their record i is the same record).
+        """
+        return fingerprint_of(self.resolved, ignore)
+
+
+def fingerprint_of(resolved: dict, ignore: tuple[str, ...] = ()) -> str:
+    """:meth:`GenerateConfig.fingerprint` of a resolved config (as a dataset file stores it)."""
+    import hashlib
+    import json
+
+    content = {k: v for k, v in resolved.items() if k != "executor"}
+    content["dataset"] = {k: v for k, v in content["dataset"].items()
+                          if k not in ("output", "overwrite", "name", "reuse", *ignore)}
+    return hashlib.sha256(json.dumps(content, sort_keys=True, default=str)
+                          .encode()).hexdigest()[:16]
 
 
 def _scalars_to_ranges(container: dict) -> dict:

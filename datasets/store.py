@@ -247,6 +247,24 @@ def assemble(parts: PartStore, indices, *, fs: float, config_yaml: str,
     return out
 
 
+def stored_records(path, indices):
+    """The records ``indices`` of an assembled dataset file, as :meth:`PartStore.write` takes them."""
+    with h5py.File(path, "r") as f:
+        row_of = {int(i): row for row, i in enumerate(f["records/index"][:])}
+        labels = {k: f[f"labels/{k}"] for k in LABEL_DTYPES}
+        for i in indices:
+            row = row_of[int(i)]
+            yield {"index": int(i), "signal": f["signals"][row],
+                   "operating": [float(f["operating/input_speed_rpm"][row]),
+                                 float(f["operating/load_torque"][row])],
+                   "nominal_speed": float(f["records/nominal_speed"][row]),
+                   "case": json.loads(f["records/case"][row]),
+                   "seed": int(f["records/seed"][row]),
+                   "simulations": int(f["records/simulations"][row]),
+                   "seconds": float(f["records/seconds"][row]),
+                   "labels": {k: v[row] for k, v in labels.items()}}
+
+
 def load_arrays(path, rows=None) -> dict:
     """Signals and labels of a dataset file as numpy arrays (for diagnosers and metrics).
 

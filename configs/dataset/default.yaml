@@ -8,6 +8,7 @@ contributions: true          # simulate each fault alone and the healthy gearbox
 coherence_nperseg: 1024
 coherence_band: [0.0, 1000.0]  # [Hz] averaged over by sim.analysis.fault_contributions
 max_retries: 2
+reuse: []                    # finished files of this config with other n_records: copied, not simulated
 faults:
   kinds: [distributed_inner, distributed_outer, distributed_ball,
           localized_inner, localized_outer, localized_ball]

@@ -100,6 +100,27 @@ def test_rerun_skips_what_is_done_and_another_config_refuses(serial_reference, t
     assert replaced.written == 5
 
 
+def test_a_larger_dataset_copies_the_records_a_smaller_one_holds(serial_reference, tmp_path):
+    """Record i is a pure function of (seed, i), so a 7-record dataset that reuses the
+    5-record one simulates only records 5 and 6, and equals one made from scratch."""
+    small = generate(config(tmp_path, "five.h5", "executor=serial")).output
+    seven = ["executor=serial", "dataset.n_records=7"]
+    grown = generate(config(tmp_path, "seven.h5", *seven, f"dataset.reuse=[{small}]"))
+    assert (grown.written, grown.reused, grown.skipped) == (2, 5, 0)
+    scratch = generate(config(tmp_path, "scratch.h5", *seven))
+    assert_same_records(read(grown.output), read(scratch.output))
+    first_five = {k: v[:5] for k, v in read(grown.output).items()}
+    assert_same_records(first_five, serial_reference)
+
+    other = generate(config(tmp_path, "other.h5", "executor=serial", "dataset.seed=1")).output
+    for reuse, message in ((other, "holds other records"),
+                           (tmp_path / "missing.h5", "is not a finished dataset file")):
+        with pytest.raises(StoreError, match=f"dataset.reuse: .* {message}"):
+            generate(config(tmp_path, "refused.h5", *seven, f"dataset.reuse=[{reuse}]"))
+        assert not (tmp_path / "refused.h5").exists()  # refused before any work
+        assert not (tmp_path / "refused.h5.parts").exists()
+
+
 def test_sigkill_mid_run_leaves_no_partial_file_and_resume_matches(serial_reference,
                                                                    tmp_path):
     out = tmp_path / "d.h5"
