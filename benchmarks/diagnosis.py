@@ -78,6 +78,17 @@ def checkpoint_splits(checkpoint, data_path, by: str = "record") -> dict:
     return {k: np.asarray(saved[k], dtype=np.int64) for k in ("train", "val", "test")}
 
 
+def fit_and_score(split: dict, on_validation: bool = False) -> tuple[np.ndarray, np.ndarray]:
+    """The records the baselines fit on and those every method is scored on.
+
+    The test split, with the baselines fitted on training and validation; or,
+    ``on_validation``, the validation split, fitted on training alone.
+    """
+    if on_validation:
+        return split["train"], split["val"]
+    return np.concatenate([split["train"], split["val"]]), split["test"]
+
+
 def takes_any_length(checkpoint) -> None:
     """Raise ValueError unless the checkpoint's network takes inputs of any length."""
     from models.cnn_diagnoser import CNNDiagnoser
@@ -103,8 +114,9 @@ def methods(case, args, checkpoint=None):
     else:
         cnn = CNNDiagnoser(window=args.window, hop=args.window // 2, epochs=args.epochs,
                            seed=args.seed)
-    return {"cnn": cnn, "coherence": CoherenceDiagnoser(case, nperseg=args.nperseg),
-            "envelope": EnvelopeDiagnoser(case)}
+    every = {"cnn": cnn, "coherence": CoherenceDiagnoser(case, nperseg=args.nperseg),
+             "envelope": EnvelopeDiagnoser(case)}
+    return {name: every[name] for name in args.methods}
 
 
 def run_split(data, train, test, args, snrs, label, checkpoint=None):
@@ -124,6 +136,7 @@ def run_split(data, train, test, args, snrs, label, checkpoint=None):
                          "exact_match": scores["exact_match"], "macro_f1": scores["macro_f1"],
                          "contribution_mae": scores["contribution_mae"],
                          "seconds_per_record": seconds, "n_test": int(len(test)),
+                         "scored_on": "validation" if args.on_validation else "test",
                          "per_kind": scores["per_kind"]})
             print(f"  {label:9s} {name:9s} SNR {snr:>5}: exact {scores['exact_match']:.3f} "
                   f"macro-F1 {scores['macro_f1']:.3f} MAE {scores['contribution_mae']:.3f} "
@@ -132,8 +145,9 @@ def run_split(data, train, test, args, snrs, label, checkpoint=None):
 
 
 def table(rows) -> str:
+    scored = "validation" if rows and rows[0].get("scored_on") == "validation" else "test"
     lines = ["| split | method | SNR [dB] | exact match | macro-F1 | contribution MAE | "
-             "ms / record | test records |", "|---|---|---:|---:|---:|---:|---:|---:|"]
+             f"ms / record | {scored} records |", "|---|---|---:|---:|---:|---:|---:|---:|"]
     for r in rows:
         snr = "clean" if math.isinf(r["snr_db"]) else f"{r['snr_db']:g}"
         lines.append(f"| {r['split']} | {r['method']} | {snr} | {r['exact_match']:.3f} | "
@@ -184,6 +198,13 @@ def main(argv=None) -> int:
                         help="a checkpoint's CNN reads each whole record as one input (a "
                              "network that takes any length: a spectral branch with "
                              "spectrum_segment, e.g. model=wdcnn_welch)")
+    parser.add_argument("--methods", nargs="+", choices=("cnn", "coherence", "envelope"),
+                        default=["cnn", "coherence", "envelope"])
+    parser.add_argument("--on-validation", action="store_true",
+                        help="score on the checkpoints' runs' validation splits instead of "
+                             "their test splits (fitting the baselines on the training "
+                             "splits): to choose --cnn-hop or --cnn-whole without the test "
+                             "split")
     parser.add_argument("--snr", nargs="+", type=float,
                         default=[math.inf, 10.0, 0.0, -5.0])
     parser.add_argument("--fractions", nargs=3, type=float, default=[0.7, 0.0, 0.3],
@@ -202,6 +223,9 @@ def main(argv=None) -> int:
         parser.error(f"--cnn-hop {args.cnn_hop}: accepted an integer >= 1 [samples], with "
                      "--cnn-checkpoint or --cnn-operating-checkpoint")
     checkpoints = [c for c in (args.cnn_checkpoint, args.cnn_operating_checkpoint) if c]
+    if args.on_validation and not checkpoints:
+        parser.error("--on-validation: accepted with --cnn-checkpoint or "
+                     "--cnn-operating-checkpoint (the validation split of their runs)")
     if args.cnn_whole and (args.cnn_hop is not None or not checkpoints):
         parser.error("--cnn-whole: accepted with --cnn-checkpoint or "
                      "--cnn-operating-checkpoint, and without --cnn-hop")
@@ -222,15 +246,19 @@ def main(argv=None) -> int:
         split = split_records(args.data[0], frac, seed=args.seed, by="record")
     else:
         print(f"splits of the CNN's training run ({Path(args.cnn_checkpoint).parent.parent})")
-    train = np.concatenate([split["train"], split["val"]])
-    print(f"{len(data['index'])} records: {len(train)} train, {len(split['test'])} test")
-    rows = run_split(data, train, split["test"], args, args.snr, "record", args.cnn_checkpoint)
-    if not args.no_operating_split:
+    rows = []
+    if args.cnn_checkpoint or not args.on_validation:
+        train, test = fit_and_score(split, args.on_validation)
+        print(f"{len(data['index'])} records: {len(train)} train, {len(test)} "
+              f"{'validation' if args.on_validation else 'test'}")
+        rows += run_split(data, train, test, args, args.snr, "record", args.cnn_checkpoint)
+    if not args.no_operating_split and (args.cnn_operating_checkpoint
+                                        or not args.on_validation):
         if by_op is None:
             by_op = split_records(args.data[0], frac, seed=args.seed, by="operating")
-        if len(by_op["test"]):
-            rows += run_split(data, np.concatenate([by_op["train"], by_op["val"]]),
-                              by_op["test"], args, [math.inf], "operating",
+        train, test = fit_and_score(by_op, args.on_validation)
+        if len(test):
+            rows += run_split(data, train, test, args, [math.inf], "operating",
                               args.cnn_operating_checkpoint)
     text = table(rows)
     (out / "results.md").write_text(text + "\n")

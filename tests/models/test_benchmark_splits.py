@@ -90,3 +90,17 @@ def test_whole_records_need_a_checkpoint_whose_network_takes_any_length(tmp_path
         with pytest.raises(SystemExit):  # refused before any work, by argparse
             bench.main(["--data", str(data), *argv])
         assert "--cnn-whole" in capsys.readouterr().err
+
+
+def test_validation_scoring_fits_on_training_alone_and_needs_a_checkpoint(tmp_path, capsys):
+    bench = load_benchmark("diagnosis")
+    split = {"train": np.array([0, 2, 3, 5]), "val": np.array([4]), "test": np.array([1, 6])}
+    fit, score = bench.fit_and_score(split)
+    np.testing.assert_array_equal(fit, [0, 2, 3, 5, 4])
+    np.testing.assert_array_equal(score, [1, 6])
+    fit, score = bench.fit_and_score(split, on_validation=True)
+    np.testing.assert_array_equal(fit, [0, 2, 3, 5])
+    np.testing.assert_array_equal(score, [4])
+    with pytest.raises(SystemExit):
+        bench.main(["--data", str(tmp_path / "d.h5"), "--on-validation"])
+    assert "--on-validation" in capsys.readouterr().err
