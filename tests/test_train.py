@@ -96,11 +96,12 @@ def test_the_default_config_composes():
     assert order.data.order_domain and order.data.length == 2048
     assert order.model.net.first_stride == 8 and order.optimizer.name == "sgd"
     with initialize_config_dir(config_dir=str(REPO / "configs"), version_base="1.3"):
-        bench = compose(config_name="train", overrides=["data=benchmark", "model=wdcnn_wide",
+        bench = compose(config_name="train", overrides=["data=benchmark", "model=wdcnn_welch",
                                                         "trainer=benchmark"])
     assert bench.data.order_domain and tuple(bench.data.snr_db) == (-10.0, 40.0)
     model, _ = train.build_model(bench, bench.data.length)
-    assert model.min_length() <= bench.data.length == 2048
+    assert model.min_length() == 2048 < bench.data.length == 2560
+    assert model.fixed_length is None and model.spectrum_bins == 512  # reads whole records
 
 
 def test_a_few_epochs_learn_beat_chance_and_write_every_output(learnable, tmp_path):
@@ -232,6 +233,22 @@ def test_the_spectral_network_trains_and_its_checkpoint_reloads(learnable, tmp_p
     assert summary["input_length"] == 256
     diag = CNNDiagnoser.from_checkpoint(tmp_path / "checkpoints" / "best.pt", device="cpu")
     assert diag.model_.spectrum_bins == 64 and diag.model_.input_length == 256
+
+
+def test_the_welch_network_trains_on_crops_and_reads_longer_records(learnable, tmp_path):
+    from models.cnn_diagnoser import CNNDiagnoser
+
+    cfg = compose_train(learnable, "data.order_domain=true", "data.samples_per_rev=1024",
+                        "data.length=256", "model=wdcnn_welch", "model.net.channels=[8,16]",
+                        "model.net.first_stride=16", "model.net.spectrum_bins=64",
+                        "model.net.spectrum_segment=128", "model.net.spectrum_hop=32",
+                        "trainer.max_epochs=1")
+    assert train.train(cfg, tmp_path)["input_length"] == 256
+    diag = CNNDiagnoser.from_checkpoint(tmp_path / "checkpoints" / "best.pt", device="cpu")
+    assert diag.model_.fixed_length is None and diag.model_.spectrum_segment == 128
+    with torch.no_grad():
+        presence, _ = diag.model_(torch.randn(2, 1, 1000))
+    assert presence.shape == (2, 6)
 
 
 def test_bad_input_gets_a_clear_error(learnable, tmp_path, capsys):
