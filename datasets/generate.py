@@ -55,8 +55,9 @@ class Summary:
 
     def report(self) -> str:
         lines = [f"output      : {self.output}",
-                 f"records     : {self.written} written ({self.skipped} already done, "
-                 f"{self.reused} copied from dataset.reuse), {len(self.failures)} failed",
+                 f"records     : {self.written} written ({self.skipped} already done"
+                 + (f", {self.reused} copied from dataset.reuse" if self.reused else "")
+                 + f"), {len(self.failures)} failed",
                  f"time        : {self.seconds:.1f} s",
                  f"file size   : {self.file_bytes / 2**20:.2f} MiB"]
         for index, reason in sorted(self.failures.items())[:10]:
