@@ -18,14 +18,20 @@ $(STAMP): pyproject.toml
 
 env: $(STAMP)
 
+# The demo's dataset is its own: remade (dataset.overwrite) when the demo's config changes.
 demo: env  ## the whole job on a small default: dataset, training, benchmark
 	$(BIN)/python -m datasets.generate dataset=small dataset.name=demo dataset.n_records=240 \
-		operating.levels=2 executor.progress=false hydra.run.dir=outputs/demo/generate
+		operating=range_benchmark dataset.overwrite=true executor.progress=false \
+		hydra.run.dir=outputs/demo/generate
 	$(BIN)/python train.py data=benchmark data.paths=[data/demo.h5] data.batch_size=16 \
 		model=wdcnn_welch trainer.max_epochs=60 trainer.progress=false \
 		hydra.run.dir=outputs/demo/train
+	$(BIN)/python train.py data=benchmark_operating data.paths=[data/demo.h5] data.batch_size=16 \
+		model=wdcnn_welch trainer.max_epochs=60 trainer.progress=false \
+		hydra.run.dir=outputs/demo/train_operating
 	$(BIN)/python benchmarks/diagnosis.py --data data/demo.h5 --out outputs/demo/benchmark \
-		--cnn-checkpoint outputs/demo/train/checkpoints/best.pt --cnn-whole
+		--cnn-checkpoint outputs/demo/train/checkpoints/best.pt \
+		--cnn-operating-checkpoint outputs/demo/train_operating/checkpoints/best.pt --cnn-whole
 
 demo-sim: env  ## simulate a compound planet-bearing fault: IAS record + figure
 	$(BIN)/python -m sim 'faults=[localized_outer,distributed_inner]' signal.duration=4 \

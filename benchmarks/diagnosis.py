@@ -135,6 +135,8 @@ def run_split(data, train, test, args, snrs, label, checkpoint=None):
             rows.append({"split": label, "method": name, "snr_db": snr,
                          "exact_match": scores["exact_match"], "macro_f1": scores["macro_f1"],
                          "contribution_mae": scores["contribution_mae"],
+                         "contribution_mae_right": scores["contribution_mae_right"],
+                         "contribution_mae_wrong": scores["contribution_mae_wrong"],
                          "seconds_per_record": seconds, "n_test": int(len(test)),
                          "scored_on": "validation" if args.on_validation else "test",
                          "per_kind": scores["per_kind"]})

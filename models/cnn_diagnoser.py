@@ -325,8 +325,9 @@ def evaluate_records(agg: dict) -> dict:
     if finite.any() and not finite.all():
         sub = Diagnosis(kinds=d.kinds[finite], scores=d.scores[finite],
                         contributions=d.contributions[finite])
-        scores["contribution_mae"] = evaluate(sub, kinds[finite],
-                                              truth[finite])["contribution_mae"]
+        labelled = evaluate(sub, kinds[finite], truth[finite])
+        for key in ("contribution_mae", "contribution_mae_right", "contribution_mae_wrong"):
+            scores[key] = labelled[key]
     return scores
 
 

@@ -28,7 +28,10 @@ def evaluate(diagnosis: Diagnosis, kinds_true, contributions_true=None) -> dict:
     dict
         ``exact_match`` (compound class right), ``macro_f1`` (over the six
         kinds), ``per_kind`` {kind: precision, recall, f1, auroc}, and
-        ``contribution_mae`` (NaN without truth or without present kinds).
+        ``contribution_mae`` (NaN without truth or without present kinds), also
+        split into ``contribution_mae_right`` and ``contribution_mae_wrong``,
+        over the records whose compound class is right and over the others
+        (how much of the MAE is the detection's).
     """
     truth = np.asarray(kinds_true).astype(bool)
     pred = np.asarray(diagnosis.kinds).astype(bool)
@@ -45,12 +48,15 @@ def evaluate(diagnosis: Diagnosis, kinds_true, contributions_true=None) -> dict:
         auc = metrics.roc_auc_score(truth[:, k], diagnosis.scores[:, k]) if both else np.nan
         out["per_kind"][kind] = {"precision": float(p), "recall": float(r), "f1": float(f),
                                  "auroc": float(auc)}
-    out["contribution_mae"] = np.nan
-    if contributions_true is not None:
-        c_true = np.asarray(contributions_true, float)
-        # Records without contribution labels (NaN, e.g. contributions: false) are left out.
-        mask = truth & np.isfinite(c_true).all(axis=1, keepdims=True)
-        if mask.any():
-            out["contribution_mae"] = float(metrics.mean_absolute_error(
-                c_true[mask], np.asarray(diagnosis.contributions)[mask]))
+    right = true_class == diagnosis.class_id
+    for key, rows in (("contribution_mae", np.ones_like(right)),
+                      ("contribution_mae_right", right), ("contribution_mae_wrong", ~right)):
+        out[key] = np.nan
+        if contributions_true is not None:
+            c_true = np.asarray(contributions_true, float)
+            # Records without contribution labels (NaN, e.g. contributions: false) are left out.
+            mask = truth & np.isfinite(c_true).all(axis=1, keepdims=True) & rows[:, None]
+            if mask.any():
+                out[key] = float(metrics.mean_absolute_error(
+                    c_true[mask], np.asarray(diagnosis.contributions)[mask]))
     return out

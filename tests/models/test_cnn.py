@@ -206,6 +206,13 @@ def test_records_without_contribution_labels_are_left_out_of_the_mae():
     truth = np.array([[0.7, 0.3, 0, 0, 0, 0], [np.nan] * 6])
     agg = {"diagnosis": d, "kinds": kinds, "contributions": truth}
     assert evaluate_records(agg)["contribution_mae"] == pytest.approx(0.2)
+    agg["contributions"] = np.array([[0.7, 0.3, 0, 0, 0, 0], [0.6, 0.4, 0, 0, 0, 0]])
+    agg["kinds"] = np.array([[1, 1, 0, 0, 0, 0], [1, 1, 0, 0, 0, 0]], bool)  # 1 is wrong
+    scores = evaluate_records(agg)
+    # right: |0.5-0.7| + |0.5-0.3| over 2; wrong: |1-0.6| + |0-0.4| over 2; all: over 4
+    assert scores["contribution_mae_right"] == pytest.approx(0.2)
+    assert scores["contribution_mae_wrong"] == pytest.approx(0.4)
+    assert scores["contribution_mae"] == pytest.approx(0.3)
     agg["contributions"] = np.full((2, 6), np.nan)
     scores = evaluate_records(agg)
     assert np.isnan(scores["contribution_mae"]) and scores["exact_match"] == 1.0
