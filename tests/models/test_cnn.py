@@ -213,7 +213,7 @@ def test_records_without_contribution_labels_are_left_out_of_the_mae():
     assert scores["contribution_mae_right"] == pytest.approx(0.2)
     assert scores["contribution_mae_wrong"] == pytest.approx(0.4)
     assert scores["contribution_mae"] == pytest.approx(0.3)
-    agg["contributions"] = np.full((2, 6), np.nan)
+    agg["kinds"], agg["contributions"] = kinds, np.full((2, 6), np.nan)
     scores = evaluate_records(agg)
     assert np.isnan(scores["contribution_mae"]) and scores["exact_match"] == 1.0
 
