@@ -58,7 +58,7 @@ operating:
   load_torque:
   - 20.0
   - 100.0
-  levels: 2
+  levels: 4
 signal:
   fs: 5120.0
   duration: 1.6
@@ -71,13 +71,14 @@ dataset:
   n_records: 240
   seed: 0
   output: data/demo.h5
-  overwrite: false
+  overwrite: true
   contributions: true
   coherence_nperseg: 1024
   coherence_band:
   - 0.0
   - 1000.0
   max_retries: 2
+  reuse: []
   faults:
     kinds:
     - distributed_inner
