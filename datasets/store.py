@@ -248,7 +248,7 @@ def assemble(parts: PartStore, indices, *, fs: float, config_yaml: str,
 
 
 def stored_records(path, indices):
-    """The records ``indices`` of an assembled dataset file, as :meth:`PartStore.write` takes them."""
+    """The records ``indices`` of a finished dataset file, as :meth:`PartStore.write` takes."""
     with h5py.File(path, "r") as f:
         row_of = {int(i): row for row, i in enumerate(f["records/index"][:])}
         labels = {k: f[f"labels/{k}"] for k in LABEL_DTYPES}
