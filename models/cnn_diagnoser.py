@@ -314,21 +314,11 @@ def evaluate_records(agg: dict) -> dict:
     """:func:`models.metrics.evaluate` of :func:`by_record` output.
 
     Records without contribution labels (NaN: ``contributions: false``
-    datasets) are left out of the contribution MAE, which is NaN when no
-    record has them (``evaluate`` itself would read NaN as 0).
+    datasets) are left out of the contribution MAEs, NaN when no record has them.
     """
     from .metrics import evaluate
 
-    d, kinds, truth = agg["diagnosis"], agg["kinds"], agg["contributions"]
-    finite = np.isfinite(truth).all(axis=1)
-    scores = evaluate(d, kinds, truth if finite.all() else None)
-    if finite.any() and not finite.all():
-        sub = Diagnosis(kinds=d.kinds[finite], scores=d.scores[finite],
-                        contributions=d.contributions[finite])
-        labelled = evaluate(sub, kinds[finite], truth[finite])
-        for key in ("contribution_mae", "contribution_mae_right", "contribution_mae_wrong"):
-            scores[key] = labelled[key]
-    return scores
+    return evaluate(agg["diagnosis"], agg["kinds"], agg["contributions"])
 
 
 def evaluation_row(collected: dict, threshold=0.5, prefix: str = "val_") -> dict:
