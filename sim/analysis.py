@@ -95,7 +95,13 @@ def prewhiten(x):
     return np.fft.irfft(flat, n=x.shape[-1], axis=-1)
 
 
-def angular_resample(x, speed, fs, samples_per_rev):
+#: Anti-aliasing cut-off of :func:`angular_resample`, as a fraction of the angle
+#: sampling's Nyquist frequency at the record's slowest speed: low enough that a
+#: zero-phase order-8 Butterworth is 30 dB down where content would fold back.
+ANTI_ALIAS_FRACTION = 0.8
+
+
+def angular_resample(x, speed, fs, samples_per_rev, *, anti_alias=True):
     """Resample a signal at equal increments of the angle that ``speed`` integrates to.
 
     Parameters
@@ -109,6 +115,15 @@ def angular_resample(x, speed, fs, samples_per_rev):
         Sampling rate [Hz].
     samples_per_rev : int
         Samples per revolution of the reference shaft.
+    anti_alias : bool
+        Low-pass ``x`` first, as order tracking does, where the angle
+        sampling is slower than fs: a zero-phase (scipy.signal.sosfiltfilt)
+        order-8 Butterworth at :data:`ANTI_ALIAS_FRACTION` of the angle
+        sampling's Nyquist frequency at the slowest speed,
+        ``samples_per_rev / 2 * min(speed) / (2 pi)`` [Hz]. Without it,
+        whatever lies above that frequency folds into the orders kept: white
+        noise at fs resampled to a third of fs comes out three times as
+        dense per order.
 
     Returns
     -------
@@ -123,6 +138,11 @@ def angular_resample(x, speed, fs, samples_per_rev):
         raise ValueError(f"speed has shape {speed.shape}: accepted {x.shape[-1:]} like x")
     if np.any(speed <= 0):
         raise ValueError("speed must be > 0 rad/s throughout")
+    if anti_alias:
+        cutoff = ANTI_ALIAS_FRACTION * samples_per_rev / 2 * speed.min() / (2 * np.pi)
+        if cutoff < ANTI_ALIAS_FRACTION * fs / 2:
+            sos = scipy.signal.butter(8, cutoff, fs=fs, output="sos")
+            x = scipy.signal.sosfiltfilt(sos, x, axis=-1)
     theta = scipy.integrate.cumulative_trapezoid(speed, dx=1.0 / fs, initial=0.0)
     d_angle = 2 * np.pi / samples_per_rev
     angle = np.arange(0.0, theta[-1], d_angle)
