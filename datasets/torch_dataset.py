@@ -20,7 +20,9 @@ What an item goes through, in this order:
    :func:`sim.analysis.angular_resample`. The carrier IAS is the speed of
    the carrier, so the angle reference is the record itself: the *clean*
    IAS integrated, i.e. the true carrier angle an encoder's equal-angle
-   pulses mark; the (noisy) signal is interpolated at those angles. A
+   pulses mark; the (noisy) signal is low-passed below the angle
+   sampling's Nyquist frequency (anti-aliasing, so that noise above it does
+   not fold into the orders kept) and interpolated at those angles. A
    record then spans as many samples as whole angle steps fit in its
    revolutions, which differs with speed; those lengths are computed when
    the Dataset is built, which reads every selected record once;

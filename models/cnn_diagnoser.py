@@ -12,7 +12,8 @@ so that it can be benchmarked on Records like the baselines.
 Preprocessing of a record, the same as :class:`datasets.torch_dataset.IASDataset`
 does for an item (in this order): optional angular resampling
 (``order_domain``; the record's own IAS is the angle reference, as an
-encoder-derived IAS is), a centre crop to ``length``, windows of ``window``
+encoder-derived IAS is, and the record is low-passed below the angle
+sampling's Nyquist frequency first), a centre crop to ``length``, windows of ``window``
 samples every ``hop``, and :func:`normalise` of each window on its own
 samples. A record's scores are the mean of its windows' scores.
 
