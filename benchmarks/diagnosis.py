@@ -119,13 +119,22 @@ def methods(case, args, checkpoint=None):
     return {name: every[name] for name in args.methods}
 
 
-def run_split(data, train, test, args, snrs, label, checkpoint=None):
+def run_split(data, train, test, args, snrs, label, checkpoint=None, tune_on=None):
+    """Rows of every method on one split; ``tune_on``: the validation ids of a
+    checkpoint's run, to re-tune its thresholds on (``--cnn-tune-snr``)."""
     rows = []
     for name, method in methods(data["base_case"], args, checkpoint).items():
         if not (name == "cnn" and checkpoint):
             method.fit(Records.from_arrays(data, train),
                        {"kinds": data["kinds"][train],
                         "contributions": data["contributions"][train]})
+        elif tune_on is not None:  # the validation split, noise of another stream than test's
+            val = noisy(Records.from_arrays(data, tune_on), args.cnn_tune_snr, args.seed + 2,
+                        tune_on)
+            method.tune_thresholds(val, {"kinds": data["kinds"][tune_on]})
+            print(f"  {label:9s} cnn thresholds re-tuned on {len(tune_on)} validation records "
+                  f"at {args.cnn_tune_snr} dB: "
+                  + " ".join(f"{t:.3f}" for t in method.thresholds_), flush=True)
         for snr in snrs:
             records = noisy(Records.from_arrays(data, test), snr, args.seed + 1, test)
             start = time.perf_counter()
@@ -139,6 +148,13 @@ def run_split(data, train, test, args, snrs, label, checkpoint=None):
                          "contribution_mae_wrong": scores["contribution_mae_wrong"],
                          "seconds_per_record": seconds, "n_test": int(len(test)),
                          "scored_on": "validation" if args.on_validation else "test",
+                         "thresholds": ([float(t) for t in method.thresholds_]
+                                        if name == "cnn" else None),
+                         "thresholds_tuned_on": (None if name != "cnn" else
+                                                 "fit" if not checkpoint else
+                                                 f"validation at {args.cnn_tune_snr} dB, "
+                                                 "read as scored" if tune_on is not None
+                                                 else "train.py (validation crops)"),
                          "per_kind": scores["per_kind"]})
             print(f"  {label:9s} {name:9s} SNR {snr:>5}: exact {scores['exact_match']:.3f} "
                   f"macro-F1 {scores['macro_f1']:.3f} MAE {scores['contribution_mae']:.3f} "
@@ -200,6 +216,11 @@ def main(argv=None) -> int:
                         help="a checkpoint's CNN reads each whole record as one input (a "
                              "network that takes any length: a spectral branch with "
                              "spectrum_segment, e.g. model=wdcnn_welch)")
+    parser.add_argument("--cnn-tune-snr", type=float, default=None,
+                        help="re-tune a checkpoint's CNN per-kind thresholds on its run's "
+                             "validation split read as the benchmark reads it (--cnn-whole, "
+                             "--cnn-hop), with noise at this SNR [dB] (inf: clean); default: "
+                             "the thresholds train.py tuned on its validation crops")
     parser.add_argument("--methods", nargs="+", choices=("cnn", "coherence", "envelope"),
                         default=["cnn", "coherence", "envelope"])
     parser.add_argument("--on-validation", action="store_true",
@@ -231,6 +252,10 @@ def main(argv=None) -> int:
     if args.cnn_whole and (args.cnn_hop is not None or not checkpoints):
         parser.error("--cnn-whole: accepted with --cnn-checkpoint or "
                      "--cnn-operating-checkpoint, and without --cnn-hop")
+    if args.cnn_tune_snr is not None and (args.on_validation or not checkpoints):
+        parser.error("--cnn-tune-snr: accepted with --cnn-checkpoint or "
+                     "--cnn-operating-checkpoint, and without --on-validation (it tunes on "
+                     "the validation split, which must not then score it)")
     try:  # every check before any work
         split, by_op = (checkpoint_splits(ckpt, args.data[0], by) if ckpt else None
                         for ckpt, by in ((args.cnn_checkpoint, "record"),
@@ -253,15 +278,20 @@ def main(argv=None) -> int:
         train, test = fit_and_score(split, args.on_validation)
         print(f"{len(data['index'])} records: {len(train)} train, {len(test)} "
               f"{'validation' if args.on_validation else 'test'}")
-        rows += run_split(data, train, test, args, args.snr, "record", args.cnn_checkpoint)
+        tune_on = split["val"] if args.cnn_checkpoint and args.cnn_tune_snr is not None \
+            else None
+        rows += run_split(data, train, test, args, args.snr, "record", args.cnn_checkpoint,
+                          tune_on)
     if not args.no_operating_split and (args.cnn_operating_checkpoint
                                         or not args.on_validation):
         if by_op is None:
             by_op = split_records(args.data[0], frac, seed=args.seed, by="operating")
         train, test = fit_and_score(by_op, args.on_validation)
         if len(test):
+            tune_on = by_op["val"] if args.cnn_operating_checkpoint \
+                and args.cnn_tune_snr is not None else None
             rows += run_split(data, train, test, args, [math.inf], "operating",
-                              args.cnn_operating_checkpoint)
+                              args.cnn_operating_checkpoint, tune_on)
     text = table(rows)
     (out / "results.md").write_text(text + "\n")
     (out / "results.json").write_text(json.dumps(rows, indent=1, default=str))

@@ -816,6 +816,30 @@ class CNNDiagnoser:
         return Diagnosis(kinds=d.kinds[order], scores=d.scores[order],
                          contributions=d.contributions[order])
 
+    def tune_thresholds(self, records: Records, labels: dict) -> CNNDiagnoser:
+        """Re-tune the per-kind presence thresholds on a validation split, read as predict reads.
+
+        :meth:`fit` (and ``train.py``) tune them on its validation inputs, one
+        crop of ``length`` per record; a diagnoser set to read records
+        otherwise (``whole``, windows) gives other scores (a long record read
+        whole scores more confidently), so its thresholds should be tuned on
+        those. Per kind, the F1-best threshold (:func:`models.base.best_threshold`)
+        on the scores :meth:`predict` gives these records. Use a validation
+        split only, never the records it will be scored on.
+
+        Parameters
+        ----------
+        records : Records
+        labels : dict
+            ``kinds`` (n, 6) multi-hot.
+        """
+        self._check_fitted()
+        kinds, _ = check_labels(records, labels)
+        scores = self.predict(records).scores
+        self.thresholds_ = np.array([best_threshold(scores[:, k], kinds[:, k])
+                                     for k in range(N_KINDS)])
+        return self
+
     # -- persistence ----------------------------------------------------------------------
 
     def meta(self) -> dict:

@@ -13,7 +13,10 @@ import torch
 from hydra import compose, initialize_config_dir
 
 import train
+from datasets.store import load_arrays
+from models.base import Records
 from models.cnn_diagnoser import CNNDiagnoser, load_checkpoint
+from tests.conftest import load_benchmark
 
 REPO = Path(__file__).resolve().parents[1]
 FS, N_SAMPLES = 5120.0, 1024
@@ -54,7 +57,8 @@ def write_learnable_dataset(path: Path, n: int, seed: int = 0) -> Path:
                   **{name: np.full(6, np.nan, np.float32) for name in SEVERITY_FIELDS}}
         parts.write({"index": i, "signal": (omega * 0.01 * x).astype(np.float32),
                      "nominal_speed": omega, "labels": labels, "operating": (rpm, torque),
-                     "case": {"learnable": i}, "seed": i, "simulations": 1, "seconds": 0.0})
+                     "case": {"name": f"learnable {i}"}, "seed": i, "simulations": 1,
+                     "seconds": 0.0})
     assemble(parts, range(n), fs=FS, config_yaml="learnable: true\n", fingerprint="learnable")
     parts.remove()
     return path
@@ -249,6 +253,25 @@ def test_the_welch_network_trains_on_crops_and_reads_longer_records(learnable, t
     with torch.no_grad():
         presence, _ = diag.model_(torch.randn(2, 1, 1000))
     assert presence.shape == (2, 6)
+
+    # The benchmark reads its test split whole, with thresholds re-tuned on the run's
+    # validation split read whole (noise of its own stream), never on the test split.
+    bench = load_benchmark("diagnosis")
+    out = tmp_path / "bench"
+    assert bench.main(["--data", str(learnable), "--out", str(out), "--methods", "cnn",
+                       "--cnn-checkpoint", str(tmp_path / "checkpoints" / "best.pt"),
+                       "--cnn-whole", "--cnn-tune-snr", "0", "--snr", "inf",
+                       "--no-operating-split"]) == 0
+    row, = json.loads((out / "results.json").read_text())
+    assert row["thresholds_tuned_on"] == "validation at 0.0 dB, read as scored"
+    splits = json.loads((tmp_path / "splits.json").read_text())
+    data = load_arrays(learnable)
+    val = np.asarray(splits["val"])
+    diag.length, diag.whole = None, True
+    diag.tune_thresholds(bench.noisy(Records.from_arrays(data, val), 0.0, 2, val),
+                         {"kinds": data["kinds"][val]})
+    np.testing.assert_allclose(row["thresholds"], diag.thresholds_)
+    assert row["n_test"] == len(splits["test"])
 
 
 def test_bad_input_gets_a_clear_error(learnable, tmp_path, capsys):

@@ -104,3 +104,14 @@ def test_validation_scoring_fits_on_training_alone_and_needs_a_checkpoint(tmp_pa
     with pytest.raises(SystemExit):
         bench.main(["--data", str(tmp_path / "d.h5"), "--on-validation"])
     assert "--on-validation" in capsys.readouterr().err
+
+
+def test_retuning_thresholds_needs_a_checkpoint_and_the_test_split(tmp_path, capsys):
+    bench = load_benchmark("diagnosis")
+    data = tmp_path / "d.h5"
+    checkpoint = str(_run(tmp_path, [data]))
+    for argv in (["--cnn-tune-snr", "0"],
+                 ["--cnn-tune-snr", "0", "--cnn-checkpoint", checkpoint, "--on-validation"]):
+        with pytest.raises(SystemExit):  # refused by argparse, before the data is read
+            bench.main(["--data", str(data), *argv])
+        assert "--cnn-tune-snr: accepted with --cnn-checkpoint" in capsys.readouterr().err

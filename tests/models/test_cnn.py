@@ -359,6 +359,32 @@ def test_whole_records_are_read_at_once_batched_by_length(tmp_path):
         loaded.predict(records)
 
 
+def test_thresholds_retuned_on_records_read_whole_are_the_f1_best_on_those_scores():
+    from sklearn.metrics import f1_score
+
+    records, labels, _ = learnable(30, seed=8)
+    net = {"first_kernel": 32, "first_stride": 8, "channels": (8, 16, 16, 16),
+           "spectrum_bins": 64, "spectrum_channels": (4, 4), "spectrum_segment": 256,
+           "spectrum_hop": 32}
+    diag = CNNDiagnoser(length=320, whole=True, epochs=2, batch_size=5, device="cpu",
+                        net=net, seed=3).fit(records, labels)
+    scores = diag.predict(records).scores
+    kinds = np.asarray(labels["kinds"], bool)
+    assert diag.tune_thresholds(records, labels) is diag
+    def f1(k, threshold):
+        return f1_score(kinds[:, k], scores[:, k] > threshold, zero_division=0.0)
+
+    for k in range(6):
+        # No cut between (or beyond) the scores does better on F1.
+        cuts = np.concatenate([[-1.0, 2.0], np.unique(scores[:, k])])
+        assert f1(k, diag.thresholds_[k]) >= max(f1(k, c) for c in cuts) - 1e-12
+    assert np.array_equal(diag.predict(records).kinds, scores > diag.thresholds_)
+    with pytest.raises(ValueError, match=r"labels\['kinds'\] has shape"):
+        diag.tune_thresholds(records, {"kinds": labels["kinds"][:4]})
+    with pytest.raises(RuntimeError, match="not fitted"):
+        CNNDiagnoser().tune_thresholds(records, labels)
+
+
 def test_bad_input_raises(fitted, tmp_path):
     records, labels, _ = learnable(12, seed=5)
     with pytest.raises(ValueError, match=r"labels\['kinds'\] has shape"):
