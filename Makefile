@@ -56,7 +56,8 @@ bench-diagnosis: env  ## the CNN against the baselines on 10,000 records (~2 h o
 		trainer=benchmark trainer.progress=false hydra.run.dir=outputs/benchmark/train_operating
 	$(BIN)/python benchmarks/diagnosis.py --data data/benchmark.h5 --out outputs/benchmark/diagnosis \
 		--cnn-checkpoint outputs/benchmark/train/checkpoints/best.pt \
-		--cnn-operating-checkpoint outputs/benchmark/train_operating/checkpoints/best.pt --cnn-whole
+		--cnn-operating-checkpoint outputs/benchmark/train_operating/checkpoints/best.pt --cnn-whole \
+		--cnn-tune-snr 0
 
 lint: env
 	$(BIN)/ruff check .
