@@ -123,6 +123,8 @@ def run_split(data, train, test, args, snrs, label, checkpoint=None, tune_on=Non
     """Rows of every method on one split; ``tune_on``: the validation ids of a
     checkpoint's run, to re-tune its thresholds on (``--cnn-tune-snr``)."""
     rows = []
+    tuned_on = ("fit" if not checkpoint else "train.py (validation crops)" if tune_on is None
+                else f"validation at {args.cnn_tune_snr} dB, read as scored")
     for name, method in methods(data["base_case"], args, checkpoint).items():
         if not (name == "cnn" and checkpoint):
             method.fit(Records.from_arrays(data, train),
@@ -150,11 +152,7 @@ def run_split(data, train, test, args, snrs, label, checkpoint=None, tune_on=Non
                          "scored_on": "validation" if args.on_validation else "test",
                          "thresholds": ([float(t) for t in method.thresholds_]
                                         if name == "cnn" else None),
-                         "thresholds_tuned_on": (None if name != "cnn" else
-                                                 "fit" if not checkpoint else
-                                                 f"validation at {args.cnn_tune_snr} dB, "
-                                                 "read as scored" if tune_on is not None
-                                                 else "train.py (validation crops)"),
+                         "thresholds_tuned_on": tuned_on if name == "cnn" else None,
                          "per_kind": scores["per_kind"]})
             print(f"  {label:9s} {name:9s} SNR {snr:>5}: exact {scores['exact_match']:.3f} "
                   f"macro-F1 {scores['macro_f1']:.3f} MAE {scores['contribution_mae']:.3f} "

@@ -371,6 +371,7 @@ def test_thresholds_retuned_on_records_read_whole_are_the_f1_best_on_those_score
     scores = diag.predict(records).scores
     kinds = np.asarray(labels["kinds"], bool)
     assert diag.tune_thresholds(records, labels) is diag
+
     def f1(k, threshold):
         return f1_score(kinds[:, k], scores[:, k] > threshold, zero_division=0.0)
 
