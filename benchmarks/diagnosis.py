@@ -11,7 +11,9 @@ picks its epoch on a validation part of that split, or loaded from a
 records), then scored on the test split (with ``--cnn-hop``, a checkpoint's CNN
 averages its scores over every window of its input length in each record;
 with ``--cnn-whole``, a network that takes any length, such as
-``model=wdcnn_welch``, reads each whole record at once), clean and at each
+``model=wdcnn_welch``, reads each whole record at once; with
+``--cnn-ensemble-with``, checkpoints of runs on the same split are averaged,
+:mod:`models.cnn_ensemble`), clean and at each
 SNR (white noise at that SNR on the power of each record's IAS
 fluctuation, :func:`datasets.torch_dataset.add_noise`, seeded per record),
 and on the records whose operating conditions lie above the training range
@@ -100,17 +102,28 @@ def takes_any_length(checkpoint) -> None:
                          "train with model=wdcnn_welch")
 
 
-def methods(case, args, checkpoint=None):
+def loaded_cnn(checkpoint, args):
+    """A checkpoint's CNN, set to read records as ``--cnn-hop`` / ``--cnn-whole`` say."""
     from models.cnn_diagnoser import CNNDiagnoser
+
+    cnn = CNNDiagnoser.from_checkpoint(checkpoint)
+    if args.cnn_hop:  # every window of the network's input length, each whole record
+        cnn.length, cnn.window, cnn.hop = None, cnn.input_length_, args.cnn_hop
+    if args.cnn_whole:  # each whole record, one input
+        cnn.length, cnn.window, cnn.whole = None, None, True
+    return cnn
+
+
+def methods(case, args, checkpoints=()):
+    from models.cnn_diagnoser import CNNDiagnoser
+    from models.cnn_ensemble import CNNEnsemble
     from models.coherence import CoherenceDiagnoser
     from models.envelope import EnvelopeDiagnoser
 
-    if checkpoint:
-        cnn = CNNDiagnoser.from_checkpoint(checkpoint)
-        if args.cnn_hop:  # every window of the network's input length, each whole record
-            cnn.length, cnn.window, cnn.hop = None, cnn.input_length_, args.cnn_hop
-        if args.cnn_whole:  # each whole record, one input
-            cnn.length, cnn.window, cnn.whole = None, None, True
+    if len(checkpoints) > 1:
+        cnn = CNNEnsemble([loaded_cnn(c, args) for c in checkpoints])
+    elif checkpoints:
+        cnn = loaded_cnn(checkpoints[0], args)
     else:
         cnn = CNNDiagnoser(window=args.window, hop=args.window // 2, epochs=args.epochs,
                            seed=args.seed)
@@ -119,14 +132,15 @@ def methods(case, args, checkpoint=None):
     return {name: every[name] for name in args.methods}
 
 
-def run_split(data, train, test, args, snrs, label, checkpoint=None, tune_on=None):
-    """Rows of every method on one split; ``tune_on``: the validation ids of a
-    checkpoint's run, to re-tune its thresholds on (``--cnn-tune-snr``)."""
+def run_split(data, train, test, args, snrs, label, checkpoints=(), tune_on=None):
+    """Rows of every method on one split; ``checkpoints``: the CNN's (several: an
+    ensemble); ``tune_on``: the validation ids of their run, to re-tune the CNN's
+    thresholds on (``--cnn-tune-snr``)."""
     rows = []
-    tuned_on = ("fit" if not checkpoint else "train.py (validation crops)" if tune_on is None
+    tuned_on = ("fit" if not checkpoints else "train.py (validation crops)" if tune_on is None
                 else f"validation at {args.cnn_tune_snr} dB, read as scored")
-    for name, method in methods(data["base_case"], args, checkpoint).items():
-        if not (name == "cnn" and checkpoint):
+    for name, method in methods(data["base_case"], args, checkpoints).items():
+        if not (name == "cnn" and checkpoints):
             method.fit(Records.from_arrays(data, train),
                        {"kinds": data["kinds"][train],
                         "contributions": data["contributions"][train]})
@@ -153,6 +167,7 @@ def run_split(data, train, test, args, snrs, label, checkpoint=None, tune_on=Non
                          "thresholds": ([float(t) for t in method.thresholds_]
                                         if name == "cnn" else None),
                          "thresholds_tuned_on": tuned_on if name == "cnn" else None,
+                         "cnn_networks": max(len(checkpoints), 1) if name == "cnn" else None,
                          "per_kind": scores["per_kind"]})
             print(f"  {label:9s} {name:9s} SNR {snr:>5}: exact {scores['exact_match']:.3f} "
                   f"macro-F1 {scores['macro_f1']:.3f} MAE {scores['contribution_mae']:.3f} "
@@ -203,6 +218,10 @@ def main(argv=None) -> int:
     parser.add_argument("--out", default="outputs/benchmark")
     parser.add_argument("--cnn-checkpoint", default=None,
                         help="a train.py run's best.pt (split by record)")
+    parser.add_argument("--cnn-ensemble-with", nargs="+", default=[], metavar="CHECKPOINT",
+                        help="more best.pt of train.py runs on the same split as "
+                             "--cnn-checkpoint (e.g. seed=2 data.split.seed=0): the CNN of "
+                             "the record split is then their ensemble (models.cnn_ensemble)")
     parser.add_argument("--cnn-operating-checkpoint", default=None,
                         help="a train.py run's best.pt split by operating condition, for the "
                              "operating split (default: a CNN trained here)")
@@ -254,10 +273,19 @@ def main(argv=None) -> int:
         parser.error("--cnn-tune-snr: accepted with --cnn-checkpoint or "
                      "--cnn-operating-checkpoint, and without --on-validation (it tunes on "
                      "the validation split, which must not then score it)")
+    if args.cnn_ensemble_with and not args.cnn_checkpoint:
+        parser.error("--cnn-ensemble-with: accepted with --cnn-checkpoint")
+    checkpoints += args.cnn_ensemble_with
     try:  # every check before any work
         split, by_op = (checkpoint_splits(ckpt, args.data[0], by) if ckpt else None
                         for ckpt, by in ((args.cnn_checkpoint, "record"),
                                          (args.cnn_operating_checkpoint, "operating")))
+        for ckpt in args.cnn_ensemble_with:
+            other = checkpoint_splits(ckpt, args.data[0])
+            if any(not np.array_equal(other[k], split[k]) for k in split):
+                raise ValueError(f"--cnn-ensemble-with {ckpt}: its run split the records "
+                                 "otherwise than --cnn-checkpoint's; accepted runs on the same "
+                                 "split (train.py data.split.seed=...)")
         if args.cnn_whole:
             for ckpt in checkpoints:
                 takes_any_length(ckpt)
@@ -278,8 +306,9 @@ def main(argv=None) -> int:
               f"{'validation' if args.on_validation else 'test'}")
         tune_on = split["val"] if args.cnn_checkpoint and args.cnn_tune_snr is not None \
             else None
-        rows += run_split(data, train, test, args, args.snr, "record", args.cnn_checkpoint,
-                          tune_on)
+        record_cnn = [args.cnn_checkpoint, *args.cnn_ensemble_with] if args.cnn_checkpoint \
+            else []
+        rows += run_split(data, train, test, args, args.snr, "record", record_cnn, tune_on)
     if not args.no_operating_split and (args.cnn_operating_checkpoint
                                         or not args.on_validation):
         if by_op is None:
@@ -288,8 +317,10 @@ def main(argv=None) -> int:
         if len(test):
             tune_on = by_op["val"] if args.cnn_operating_checkpoint \
                 and args.cnn_tune_snr is not None else None
-            rows += run_split(data, train, test, args, [math.inf], "operating",
-                              args.cnn_operating_checkpoint, tune_on)
+            operating_cnn = [args.cnn_operating_checkpoint] if args.cnn_operating_checkpoint \
+                else []
+            rows += run_split(data, train, test, args, [math.inf], "operating", operating_cnn,
+                              tune_on)
     text = table(rows)
     (out / "results.md").write_text(text + "\n")
     (out / "results.json").write_text(json.dumps(rows, indent=1, default=str))

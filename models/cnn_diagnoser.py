@@ -280,11 +280,30 @@ def run_batches(model, loader, *, device: torch.device, amp: bool = True,
     return result
 
 
+def diagnosis_of(scores: np.ndarray, contribution_logits: np.ndarray,
+                 threshold=0.5) -> Diagnosis:
+    """The diagnosis of per-record presence scores and contribution logits.
+
+    A kind is present where its score exceeds the threshold (one, or one per
+    kind); the contributions are the softmax of the logits over those kinds.
+    """
+    present = scores > np.asarray(threshold, np.float64)
+    shares = masked_shares(torch.from_numpy(np.asarray(contribution_logits, np.float64)),
+                           torch.from_numpy(present)).numpy()
+    return Diagnosis(kinds=present, scores=scores, contributions=shares)
+
+
+def tuned_thresholds(scores: np.ndarray, kinds: np.ndarray) -> np.ndarray:
+    """Per kind, the F1-best presence threshold (:func:`models.base.best_threshold`)."""
+    return np.array([best_threshold(scores[:, k], kinds[:, k]) for k in range(N_KINDS)])
+
+
 def by_record(collected: dict, threshold=0.5) -> dict:
     """Aggregate item outputs of :func:`run_batches` per record (windows averaged).
 
     Returns ``record`` (ids in order of first appearance), ``diagnosis``
-    (:class:`Diagnosis`), ``kinds`` and ``contributions`` (the truth).
+    (:class:`Diagnosis`), ``contribution_logits`` (the windows' mean), ``kinds``
+    and ``contributions`` (the truth).
     """
     record = np.asarray(collected["record"], np.int64)
     ids, first, inverse = np.unique(record, return_index=True, return_inverse=True)
@@ -302,11 +321,9 @@ def by_record(collected: dict, threshold=0.5) -> dict:
 
     scores = mean(1.0 / (1.0 + np.exp(-np.asarray(collected["presence_logits"], np.float64))))
     logits = mean(collected["contribution_logits"])
-    present = scores > np.asarray(threshold, np.float64)
-    shares = masked_shares(torch.from_numpy(logits), torch.from_numpy(present)).numpy()
     truth_rows = first[order]
-    return {"record": ids[order],
-            "diagnosis": Diagnosis(kinds=present, scores=scores, contributions=shares),
+    return {"record": ids[order], "contribution_logits": logits,
+            "diagnosis": diagnosis_of(scores, logits, threshold),
             "kinds": np.asarray(collected["kinds"])[truth_rows].astype(bool),
             "contributions": np.asarray(collected["contributions"], np.float64)[truth_rows]}
 
@@ -781,9 +798,7 @@ class CNNDiagnoser:
         if tune and val_items is not None:
             out = run_batches(model, self._loader(val_items, False, device), device=device,
                               amp=self.amp, collect=True)
-            scores = by_record(out)["diagnosis"].scores
-            self.thresholds_ = np.array([best_threshold(scores[:, k], val_kinds[:, k])
-                                         for k in range(N_KINDS)])
+            self.thresholds_ = tuned_thresholds(by_record(out)["diagnosis"].scores, val_kinds)
         return self
 
     def _check_fitted(self) -> None:
@@ -793,6 +808,14 @@ class CNNDiagnoser:
 
     def predict(self, records: Records) -> Diagnosis:
         """The diagnosis of each record: scores, kinds present, contributions."""
+        return diagnosis_of(*self.record_outputs(records), self.thresholds_)
+
+    def record_outputs(self, records: Records) -> tuple[np.ndarray, np.ndarray]:
+        """Per record, in order: presence scores (n, 6) and contribution logits (n, 6).
+
+        Means over a record's windows, before any threshold (:func:`diagnosis_of`
+        makes the diagnosis of them).
+        """
         self._check_fitted()
         if self.fs_ is not None and records.fs != self.fs_:
             raise ValueError(f"records at fs = {records.fs} Hz: this network was trained at "
@@ -809,12 +832,10 @@ class CNNDiagnoser:
         loader = torch.utils.data.DataLoader(ArrayItems(x, dummy, dummy, owner), **sampler,
                                              pin_memory=self.device_.type == "cuda")
         out = run_batches(self.model_, loader, device=self.device_, amp=self.amp, collect=True)
-        agg = by_record(out, self.thresholds_)
+        agg = by_record(out)
         order = np.argsort(agg["record"])  # batches by length may reorder the records
         assert np.array_equal(agg["record"][order], np.arange(len(records)))
-        d = agg["diagnosis"]
-        return Diagnosis(kinds=d.kinds[order], scores=d.scores[order],
-                         contributions=d.contributions[order])
+        return agg["diagnosis"].scores[order], agg["contribution_logits"][order]
 
     def tune_thresholds(self, records: Records, labels: dict) -> CNNDiagnoser:
         """Re-tune the per-kind presence thresholds on a validation split, read as predict reads.
@@ -833,11 +854,8 @@ class CNNDiagnoser:
         labels : dict
             ``kinds`` (n, 6) multi-hot.
         """
-        self._check_fitted()
         kinds, _ = check_labels(records, labels)
-        scores = self.predict(records).scores
-        self.thresholds_ = np.array([best_threshold(scores[:, k], kinds[:, k])
-                                     for k in range(N_KINDS)])
+        self.thresholds_ = tuned_thresholds(self.record_outputs(records)[0], kinds)
         return self
 
     # -- persistence ----------------------------------------------------------------------

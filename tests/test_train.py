@@ -271,7 +271,16 @@ def test_the_welch_network_trains_on_crops_and_reads_longer_records(learnable, t
     diag.tune_thresholds(bench.noisy(Records.from_arrays(data, val), 0.0, 2, val),
                          {"kinds": data["kinds"][val]})
     np.testing.assert_allclose(row["thresholds"], diag.thresholds_)
-    assert row["n_test"] == len(splits["test"])
+    assert row["n_test"] == len(splits["test"]) and row["cnn_networks"] == 1
+    # An ensemble of the network with itself scores as the network does.
+    best = str(tmp_path / "checkpoints" / "best.pt")
+    assert bench.main(["--data", str(learnable), "--out", str(out), "--methods", "cnn",
+                       "--cnn-checkpoint", best, "--cnn-ensemble-with", best, "--cnn-whole",
+                       "--cnn-tune-snr", "0", "--snr", "inf", "--no-operating-split"]) == 0
+    pair, = json.loads((out / "results.json").read_text())
+    assert pair["cnn_networks"] == 2
+    np.testing.assert_allclose(pair["thresholds"], row["thresholds"])
+    assert (pair["exact_match"], pair["macro_f1"]) == (row["exact_match"], row["macro_f1"])
 
 
 def test_bad_input_gets_a_clear_error(learnable, tmp_path, capsys):

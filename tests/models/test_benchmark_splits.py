@@ -115,3 +115,20 @@ def test_retuning_thresholds_needs_a_checkpoint_and_the_test_split(tmp_path, cap
         with pytest.raises(SystemExit):  # refused by argparse, before the data is read
             bench.main(["--data", str(data), *argv])
         assert "--cnn-tune-snr: accepted with --cnn-checkpoint" in capsys.readouterr().err
+
+
+def test_an_ensemble_needs_a_checkpoint_and_runs_on_its_split(tmp_path, capsys):
+    bench = load_benchmark("diagnosis")
+    data = tmp_path / "d.h5"
+    first = str(_run(tmp_path, [data]))
+    other = _run(tmp_path, [data], name="other")
+    (other.parent.parent / "splits.json").write_text(json.dumps(
+        {"paths": [str(data)], "by": "record", "train": [0, 2, 3, 4], "val": [5],
+         "test": [1, 6]}))
+    for argv, message in ((["--cnn-ensemble-with", first],
+                           "--cnn-ensemble-with: accepted with --cnn-checkpoint"),
+                          (["--cnn-checkpoint", first, "--cnn-ensemble-with", str(other)],
+                           "split the records otherwise than --cnn-checkpoint's")):
+        with pytest.raises(SystemExit):  # refused before the data is read
+            bench.main(["--data", str(data), *argv])
+        assert message in capsys.readouterr().err

@@ -1,0 +1,55 @@
+"""Several trained CNNs read as one diagnoser: their outputs averaged per record.
+
+Members are averaged the way one network's windows of a record are
+(:func:`models.cnn_diagnoser.by_record`): the mean of their presence scores
+against the thresholds, and the softmax, over the kinds judged present, of
+the mean of their contribution logits. An ensemble of one is its member.
+Members should come from runs on the same split (the benchmark checks it).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .base import Diagnosis, Records, check_labels
+from .cnn_diagnoser import CNNDiagnoser, diagnosis_of, tuned_thresholds
+
+
+class CNNEnsemble:
+    """Fitted :class:`CNNDiagnoser` members, predicting together.
+
+    Parameters
+    ----------
+    members : sequence of CNNDiagnoser
+        Fitted, each set to read records as it should (``whole``, windows).
+
+    Attributes
+    ----------
+    thresholds_ : ndarray
+        (6,) presence thresholds on the mean score: the members' mean until
+        :meth:`tune_thresholds` tunes them on the ensemble's own scores.
+    """
+
+    def __init__(self, members):
+        self.members = list(members)
+        if not self.members or not all(isinstance(m, CNNDiagnoser) and hasattr(m, "model_")
+                                       for m in self.members):
+            raise ValueError(f"members = {members!r}: accepted one or more fitted "
+                             "CNNDiagnoser")
+        self.thresholds_ = np.mean([m.thresholds_ for m in self.members], axis=0)
+
+    def record_outputs(self, records: Records) -> tuple[np.ndarray, np.ndarray]:
+        """Per record: the members' mean presence scores and mean contribution logits."""
+        outputs = [m.record_outputs(records) for m in self.members]
+        return (np.mean([scores for scores, _ in outputs], axis=0),
+                np.mean([logits for _, logits in outputs], axis=0))
+
+    def predict(self, records: Records) -> Diagnosis:
+        """The diagnosis of each record: scores, kinds present, contributions."""
+        return diagnosis_of(*self.record_outputs(records), self.thresholds_)
+
+    def tune_thresholds(self, records: Records, labels: dict) -> CNNEnsemble:
+        """Per kind, the F1-best threshold on the ensemble's scores of a validation split."""
+        kinds, _ = check_labels(records, labels)
+        self.thresholds_ = tuned_thresholds(self.record_outputs(records)[0], kinds)
+        return self
