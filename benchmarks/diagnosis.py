@@ -132,11 +132,12 @@ def methods(case, args, checkpoints=()):
     return {name: every[name] for name in args.methods}
 
 
-def run_split(data, train, test, args, snrs, label, checkpoints=(), tune_on=None):
+def run_split(data, train, test, args, snrs, label, checkpoints=(), val=None):
     """Rows of every method on one split; ``checkpoints``: the CNN's (several: an
-    ensemble); ``tune_on``: the validation ids of their run, to re-tune the CNN's
-    thresholds on (``--cnn-tune-snr``)."""
+    ensemble); ``val``: the validation ids of their run, on which ``--cnn-tune-snr``
+    re-tunes the CNN's thresholds."""
     rows = []
+    tune_on = val if checkpoints and args.cnn_tune_snr is not None else None
     tuned_on = ("fit" if not checkpoints else "train.py (validation crops)" if tune_on is None
                 else f"validation at {args.cnn_tune_snr} dB, read as scored")
     for name, method in methods(data["base_case"], args, checkpoints).items():
@@ -304,23 +305,19 @@ def main(argv=None) -> int:
         train, test = fit_and_score(split, args.on_validation)
         print(f"{len(data['index'])} records: {len(train)} train, {len(test)} "
               f"{'validation' if args.on_validation else 'test'}")
-        tune_on = split["val"] if args.cnn_checkpoint and args.cnn_tune_snr is not None \
-            else None
         record_cnn = [args.cnn_checkpoint, *args.cnn_ensemble_with] if args.cnn_checkpoint \
             else []
-        rows += run_split(data, train, test, args, args.snr, "record", record_cnn, tune_on)
+        rows += run_split(data, train, test, args, args.snr, "record", record_cnn, split["val"])
     if not args.no_operating_split and (args.cnn_operating_checkpoint
                                         or not args.on_validation):
         if by_op is None:
             by_op = split_records(args.data[0], frac, seed=args.seed, by="operating")
         train, test = fit_and_score(by_op, args.on_validation)
         if len(test):
-            tune_on = by_op["val"] if args.cnn_operating_checkpoint \
-                and args.cnn_tune_snr is not None else None
             operating_cnn = [args.cnn_operating_checkpoint] if args.cnn_operating_checkpoint \
                 else []
             rows += run_split(data, train, test, args, [math.inf], "operating", operating_cnn,
-                              tune_on)
+                              by_op["val"])
     text = table(rows)
     (out / "results.md").write_text(text + "\n")
     (out / "results.json").write_text(json.dumps(rows, indent=1, default=str))
