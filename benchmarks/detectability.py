@@ -146,8 +146,26 @@ def fault_indices(case: sim.Case, signal: np.ndarray, snr_db: float,
 INDICES = ("d_twin", "d_alone", "d_masked")
 
 
-def summarise(rows: list[dict], false_alarm: dict) -> dict:
-    """Per kind: faults, the diagnoser's recall, the bounds, the median indices."""
+def fewest_errors(d, negatives: int) -> tuple[float, float]:
+    """Fewest expected errors of a Neyman-Pearson detector over its false-alarm rate.
+
+    ``len(d)`` faults with indices ``d`` and ``negatives`` records without the
+    kind: misses ``sum(1 - Q(Q^-1(alpha) - d))`` plus false alarms
+    ``negatives * alpha``, least over ``alpha``. Returns (errors, alpha).
+    """
+    d = np.asarray(d, dtype=float)
+    alphas = np.logspace(-6, -0.31, 600)
+    errors = [np.sum(1 - neyman_pearson_recall(d, a)) + negatives * a for a in alphas]
+    best = int(np.argmin(errors))
+    return float(errors[best]), float(alphas[best])
+
+
+def summarise(rows: list[dict], false_alarm: dict, negatives: dict) -> dict:
+    """Per kind: faults, the diagnoser's recall, the bounds, the median indices.
+
+    ``false_alarm`` and ``negatives``: per kind, the diagnoser's false-alarm
+    rate and the number of scored records without that kind.
+    """
     summary = {}
     for kind in sim.FAULT_KINDS:
         mine = [r for r in rows if r["kind"] == kind]
@@ -156,12 +174,14 @@ def summarise(rows: list[dict], false_alarm: dict) -> dict:
         alpha = false_alarm[kind]
         needed = float(norm.isf(alpha) + norm.isf(0.05))  # d for a recall of 0.95
         s = {"faults": len(mine), "recall": float(np.mean([r["detected"] for r in mine])),
-             "false_alarm_rate": alpha, "d_for_0.95": needed}
+             "false_alarm_rate": alpha, "negatives": int(negatives[kind]),
+             "d_for_0.95": needed}
         for key in INDICES:
             d = np.array([r[key] for r in mine])
             s[f"np_{key}"] = float(neyman_pearson_recall(d, alpha).mean())
             s[f"median_{key}"] = float(np.median(d))
             s[f"below_{key}"] = float(np.mean(d < needed))
+            s[f"fewest_errors_{key}"], s[f"alpha_{key}"] = fewest_errors(d, negatives[kind])
         summary[kind] = s
     return summary
 
@@ -173,14 +193,16 @@ def table(summary: dict, snr_db: float) -> str:
              "the twin (a bound), the fault alone, or the fault alone masked by the rest",
              "",
              "| kind | faults | false alarms | recall | NP twin | NP alone | NP masked "
-             "| median d twin / alone / masked | masked below d(0.95) |",
-             "|---|---:|---:|---:|---:|---:|---:|---:|---:|"]
+             "| median d twin / alone / masked | masked below d(0.95) "
+             "| fewest errors, masked (its false-alarm rate) |",
+             "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|"]
     for kind, s in summary.items():
         lines.append(f"| {kind} | {s['faults']} | {s['false_alarm_rate']:.3f} | "
                      f"{s['recall']:.3f} | {s['np_d_twin']:.3f} | {s['np_d_alone']:.3f} | "
                      f"{s['np_d_masked']:.3f} | {s['median_d_twin']:.1f} / "
                      f"{s['median_d_alone']:.1f} / {s['median_d_masked']:.1f} | "
-                     f"{s['below_d_masked']:.3f} |")
+                     f"{s['below_d_masked']:.3f} | {s['fewest_errors_d_masked']:.1f} "
+                     f"({s['alpha_d_masked']:.4f}) |")
     return "\n".join(lines) + "\n"
 
 
@@ -192,7 +214,10 @@ def figure(rows: list[dict], summary: dict, snr_db: float, path: Path) -> None:
     import matplotlib.pyplot as plt
 
     kinds = list(summary)
-    fig, axes = plt.subplots(2, 3, figsize=(12, 7), sharey=True, squeeze=False)
+    n_cols = min(3, len(kinds))
+    n_rows = -(-len(kinds) // n_cols)
+    fig, axes = plt.subplots(n_rows, n_cols, figsize=(4 * n_cols, 3.5 * n_rows),
+                             sharey=True, squeeze=False)
     edges = np.logspace(-1, 3, 17)
     for ax, kind in zip(axes.flat, kinds, strict=False):
         mine = [r for r in rows if r["kind"] == kind]
@@ -209,7 +234,7 @@ def figure(rows: list[dict], summary: dict, snr_db: float, path: Path) -> None:
             ax.semilogx(centres, recall, marker, label=f"detected vs {key}", alpha=0.8)
         grid = np.logspace(-1, 3, 200)
         ax.semilogx(grid, neyman_pearson_recall(grid, summary[kind]["false_alarm_rate"]),
-                    "k-", lw=1, label="Neyman-Pearson bound")
+                    "k-", lw=1, label="ideal detector of a known signal")
         ax.set_title(f"{kind} ({summary[kind]['faults']})", fontsize=10)
         ax.set_ylim(-0.03, 1.03)
         ax.grid(alpha=0.3)
@@ -289,12 +314,12 @@ def main(argv=None) -> int:
         chosen = np.flatnonzero(kinds[records][:, wanted].any(axis=1))[:args.limit]
         predicted = np.asarray(pred["kinds"], bool)
         truth = kinds[records]
-        false_alarm = {}
+        false_alarm, negatives = {}, {}
         for j, kind in enumerate(sim.FAULT_KINDS):
-            negatives = ~truth[:, j]
-            # at least one false alarm in n + 1, so that the bound stays finite
-            false_alarm[kind] = float((predicted[negatives, j].sum() + 1)
-                                      / (negatives.sum() + 2))
+            without = ~truth[:, j]
+            negatives[kind] = int(without.sum())
+            # one false alarm more and two records more, so that the bound stays finite
+            false_alarm[kind] = float((predicted[without, j].sum() + 1) / (without.sum() + 2))
 
         from tqdm import tqdm
 
@@ -311,7 +336,7 @@ def main(argv=None) -> int:
                 e.update(record=r, detected=bool(predicted[p, sim.FAULT_KINDS.index(e["kind"])]))
                 rows.append(e)
 
-    summary = summarise(rows, false_alarm)
+    summary = summarise(rows, false_alarm, negatives)
     out = args.out or args.predictions.resolve().parent
     out.mkdir(parents=True, exist_ok=True)
     (out / "detectability.json").write_text(json.dumps(

@@ -33,6 +33,16 @@ def test_the_neyman_pearson_recall_is_the_matched_filters_by_monte_carlo():
         det.neyman_pearson_recall(1.0, 0.0)
 
 
+def test_the_fewest_errors_fall_with_the_index_from_all_misses_to_none():
+    """d = 0: a detector is a coin of bias alpha, so with fewer faults than negatives the
+    best is never to say present (all 10 missed); d = 20: almost no error."""
+    none, alpha = det.fewest_errors(np.zeros(10), 100)
+    assert none == pytest.approx(10.0, abs=1e-3) and alpha < 1e-4
+    errors = [det.fewest_errors(np.full(10, d), 100)[0] for d in (1.0, 2.0, 4.0, 20.0)]
+    assert np.all(np.diff(errors) < 0)
+    assert errors[-1] < 1e-3
+
+
 def test_the_masked_index_without_a_rest_is_the_signatures_energy_over_sigma2():
     """Parseval: with nothing else in the record, the bin-by-bin sum is sum(s^2) / sigma^2
     (exact for lines at bin centres under the Hann window, away from the ends)."""
