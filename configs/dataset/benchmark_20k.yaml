@@ -3,7 +3,7 @@
 # Record i is record i of configs/dataset/benchmark.yaml, so the first 10,000 are copied:
 #   python -m datasets.generate dataset=benchmark_20k operating=range_benchmark \
 #       dataset.reuse=[data/benchmark.h5]
-# About 58 min on 2 cores for the other 10,000.
+# 63 min on 2 cores for the other 10,000 (2026-12-15, 2.8 simulations a record).
 defaults:
   - benchmark
   - _self_
