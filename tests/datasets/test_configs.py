@@ -59,3 +59,14 @@ def test_bad_config_names_the_field_and_writes_nothing(override, field, tmp_path
     assert run(cfg) == EXIT_CONFIG
     assert field in capsys.readouterr().err
     assert not (tmp_path / "sub").exists()
+
+
+def test_the_20k_benchmark_holds_the_benchmarks_records(tmp_path):
+    """configs/dataset/benchmark_20k.yaml differs from benchmark.yaml in n_records only, so
+    its record i is the benchmark's and dataset.reuse may copy the benchmark's file."""
+    ten, twenty = (load_config(compose_generate(f"dataset={name}", "operating=range_benchmark",
+                                                f"dataset.output={tmp_path}/{name}.h5"))
+                   for name in ("benchmark", "benchmark_20k"))
+    assert (ten.dataset.n_records, twenty.dataset.n_records) == (10_000, 20_000)
+    assert ten.fingerprint(("n_records",)) == twenty.fingerprint(("n_records",))
+    assert ten.fingerprint() != twenty.fingerprint()
