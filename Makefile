@@ -7,7 +7,7 @@ BIN := $(VENV)/bin
 TORCH_SPEC ?= torch==2.13.0
 STAMP := $(VENV)/.installed
 
-.PHONY: env demo demo-sim test test-slow bench bench-diagnosis lint clean
+.PHONY: env demo demo-sim test test-slow bench bench-diagnosis bench-diagnosis-20k lint clean
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -58,6 +58,19 @@ bench-diagnosis: env  ## the CNN against the baselines on 10,000 records (~2 h o
 		--cnn-checkpoint outputs/benchmark/train/checkpoints/best.pt \
 		--cnn-operating-checkpoint outputs/benchmark/train_operating/checkpoints/best.pt --cnn-whole \
 		--cnn-tune-snr 0
+
+# The same recipe on 20,000 records (the first 10,000 copied from data/benchmark.h5 when it
+# exists), 40 epochs (the 10,000-record run's number of steps); the record split only.
+bench-diagnosis-20k: env  ## the CNN against the baselines on 20,000 records (~3 h on 2 cores)
+	$(BIN)/python -m datasets.generate dataset=benchmark_20k operating=range_benchmark \
+		$(if $(wildcard data/benchmark.h5),'dataset.reuse=[data/benchmark.h5]') \
+		executor.progress=false hydra.run.dir=outputs/benchmark/generate_20k
+	$(BIN)/python train.py data=benchmark 'data.paths=[data/benchmark_20k.h5]' model=wdcnn_welch \
+		model.tune_thresholds=true trainer=benchmark trainer.max_epochs=40 trainer.progress=false \
+		hydra.run.dir=outputs/benchmark/train_20k
+	$(BIN)/python benchmarks/diagnosis.py --data data/benchmark_20k.h5 \
+		--out outputs/benchmark/diagnosis_20k --cnn-checkpoint outputs/benchmark/train_20k/checkpoints/best.pt \
+		--cnn-whole --cnn-tune-snr 0 --no-operating-split
 
 lint: env
 	$(BIN)/ruff check .
