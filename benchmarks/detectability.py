@@ -25,13 +25,17 @@ Gaussian noise) detects the fault with a probability above
 bound on the recall of any diagnoser with that false-alarm rate, which unlike
 the bound knows neither the fault's signature nor the other faults. The bound
 is taken at each kind's false-alarm rate as the diagnoser itself scored it
-(on the test records without that kind). The alone index says what the noise
-leaves of the fault's own signature, masking by the other faults aside.
+(on the test records without that kind). Two more indices of the fault's own
+signature: **alone** in the noise (what the noise leaves of it, masking by
+the rest of the record aside), and **masked**, counted bin by bin against the
+noise plus the rest of the record (:func:`masked_energy`: an estimate, not a
+bound). Per kind and index, the table also gives the fewest errors such an
+ideal detector makes over its false-alarm rate (:func:`fewest_errors`).
 
 Writes ``detectability.json`` (every fault's indices, a summary per kind),
-``detectability.md`` and ``detectability.png`` (recall against the twin's
-index, per kind, with the bound) into ``--out`` (default: next to the
-predictions) and prints the table.
+``detectability.md`` and ``detectability.png`` (the diagnoser's recall
+against each index, per kind, beside the ideal detector's curve) into
+``--out`` (default: next to the predictions) and prints the table.
 """
 
 from __future__ import annotations
