@@ -318,10 +318,12 @@ def main(argv=None) -> int:
         chosen = np.flatnonzero(kinds[records][:, wanted].any(axis=1))[:args.limit]
         predicted = np.asarray(pred["kinds"], bool)
         truth = kinds[records]
+        # the records read, with --limit: the scored records up to the last one chosen
+        span = int(chosen[-1]) + 1 if chosen.size else 0
         false_alarm, negatives = {}, {}
         for j, kind in enumerate(sim.FAULT_KINDS):
             without = ~truth[:, j]
-            negatives[kind] = int(without.sum())
+            negatives[kind] = int(without[:span].sum())
             # one false alarm more and two records more, so that the bound stays finite
             false_alarm[kind] = float((predicted[without, j].sum() + 1) / (without.sum() + 2))
 

@@ -122,8 +122,10 @@ def test_end_to_end_on_a_dataset_file(tmp_path, single_fault_dataset):
     result = json.loads((out / "detectability.json").read_text())
     chosen = records[truth.any(axis=1)][:6]
     assert [r["record"] for r in result["faults"]] == [int(r) for r in chosen]
+    span = chosen[-1] + 1  # the records read: the fewest errors count their negatives
     for kind, s in result["summary"].items():
         assert s["recall"] == (0.0 if kind == "distributed_inner" else 1.0)
+        assert s["negatives"] == int((~truth[:span, sim.FAULT_KINDS.index(kind)]).sum())
         assert s["d_for_0.95"] == pytest.approx(norm.isf(s["false_alarm_rate"]) + 1.6449,
                                                 rel=1e-4)
     assert (out / "detectability.png").stat().st_size > 0
