@@ -311,13 +311,13 @@ def main(argv=None) -> int:
         if records.max() >= kinds.shape[0]:
             parser.error(f"--predictions: record ids up to {records.max()} but {data} "
                          f"holds {kinds.shape[0]} records")
-        if not np.array_equal(kinds[records], np.asarray(pred["kinds_true"], bool)):
+        truth = kinds[records]
+        if not np.array_equal(truth, np.asarray(pred["kinds_true"], bool)):
             parser.error(f"--predictions {args.predictions}: its true kinds differ from "
                          f"{data}'s labels: not predictions on that file")
         wanted = [sim.FAULT_KINDS.index(k) for k in args.kinds]
-        chosen = np.flatnonzero(kinds[records][:, wanted].any(axis=1))[:args.limit]
+        chosen = np.flatnonzero(truth[:, wanted].any(axis=1))[:args.limit]
         predicted = np.asarray(pred["kinds"], bool)
-        truth = kinds[records]
         # the records read, with --limit: the scored records up to the last one chosen
         span = int(chosen[-1]) + 1 if chosen.size else 0
         false_alarm, negatives = {}, {}
