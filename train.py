@@ -144,7 +144,7 @@ def build_data(cfg) -> dict:
                 "training needs all three (checkpoints are chosen on val, scores on test)")
     common = dict(length=data.length, window=data.window, hop=data.hop,
                   normalize=str(data.normalize), order_domain=bool(data.order_domain),
-                  samples_per_rev=int(data.samples_per_rev))
+                  samples_per_rev=int(data.samples_per_rev), scalars=_scalars(data))
     seed = int(data.noise_seed)
     out = {"splits": splits, "paths": paths}
     try:
@@ -171,11 +171,28 @@ def build_data(cfg) -> dict:
     return out
 
 
+def _scalars(data) -> list[str]:
+    """``data.scalars`` checked: names of datasets.torch_dataset.SCALARS."""
+    from datasets.torch_dataset import check_scalars
+
+    try:
+        names = data.get("scalars")
+        if names is not None and not isinstance(names, (str, list, tuple)):
+            names = _container(names)
+        return list(check_scalars(names))
+    except ValueError as err:
+        raise ConfigError(f"data.{err}") from None
+
+
 def build_model(cfg, length: int, length_name: str = "data.length"):
-    """The network of ``cfg.model``, checked against the input length."""
+    """The network of ``cfg.model``, checked against the input length.
+
+    Its ``n_scalars`` is the number of ``data.scalars``.
+    """
     from models.cnn1d import WDCNN, tied_to_length
 
-    net = tied_to_length(_container(cfg.model.net), length)
+    net = {**tied_to_length(_container(cfg.model.net), length),
+           "n_scalars": len(_scalars(cfg.data))}
     try:
         model = WDCNN(**net)
     except (TypeError, ValueError) as err:
@@ -444,7 +461,8 @@ def _train(cfg, output_dir) -> dict:
             "preprocess": {"length": cfg.data.length, "window": cfg.data.window,
                            "hop": cfg.data.hop, "normalize": str(cfg.data.normalize),
                            "order_domain": bool(cfg.data.order_domain),
-                           "samples_per_rev": int(cfg.data.samples_per_rev)}}
+                           "samples_per_rev": int(cfg.data.samples_per_rev),
+                           "scalars": _scalars(cfg.data)}}
     ckpt_dir = run_dir / "checkpoints"
     metrics = MetricsCSV(run_dir / "metrics.csv", keep_epochs=fitter.epoch)
 

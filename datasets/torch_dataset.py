@@ -34,6 +34,15 @@ What an item goes through, in this order:
    ``order_domain``;
 5. normalisation of the item (``normalize``), on the item's own samples.
 
+Normalisation takes away what the mean and the scale of a measured IAS say:
+the carrier's speed and how strongly it fluctuates. ``scalars`` gives them
+back as numbers beside the signal (:func:`record_scalars`), measured on the
+whole noisy record in the time domain, before steps 3-5, so every window of
+a record carries the same ones: ``mean_speed``, its mean [rad/s];
+``log_rms``, ``log10`` of its fluctuation's RMS [log10(rad/s)]; and
+``load_torque`` [N m], the one that is not in the signal but in the
+operating condition a rig or a turbine's controller logs.
+
 Files are opened lazily: the constructor reads the small per-record arrays
 (labels, operating conditions) once and closes the files; each process
 opens its own read-only handles on its first item (the opening pid is
@@ -54,6 +63,8 @@ import torch.utils.data
 from .splits import RecordTable, open_file, read_table
 
 NORMALIZE = ("none", "standardize", "nominal")
+SCALARS = ("mean_speed", "log_rms", "load_torque")
+"""Numbers a record can carry beside its signal (:func:`record_scalars`)."""
 
 
 def _check_snr(snr_db):
@@ -104,6 +115,48 @@ def normalise(x, mode: str) -> np.ndarray:
     if mode == "nominal":
         return x / x.mean(axis=-1, keepdims=True) - 1.0
     return x.copy()
+def check_scalars(scalars) -> tuple[str, ...]:
+    """The ``scalars`` option as a tuple of names of :data:`SCALARS`, each once."""
+    if scalars is None:
+        return ()
+    if isinstance(scalars, str):
+        scalars = [scalars]
+    names = tuple(str(v) for v in scalars)
+    bad = [v for v in names if v not in SCALARS]
+    if bad or len(set(names)) != len(names):
+        raise ValueError(f"scalars = {list(names)}: accepted distinct names of {list(SCALARS)}")
+    return names
+
+
+def record_scalars(measured, names, load_torque: float | None = None) -> np.ndarray:
+    """The ``scalars`` of one measured record, float64 (len(names),).
+
+    Parameters
+    ----------
+    measured : array_like
+        The record's IAS as measured, noise included [rad/s], in time, whole.
+    names : sequence of str
+        Names of :data:`SCALARS`: ``mean_speed`` (mean [rad/s]), ``log_rms``
+        (``log10`` of the fluctuation's RMS [log10(rad/s)]; the RMS floored at
+        1e-30 so a constant record gives a finite number), ``load_torque`` [N m].
+    load_torque : float, optional
+        The record's load torque [N m]; needed for ``load_torque`` only.
+    """
+    x = np.asarray(measured, dtype=np.float64)
+    out = []
+    for name in check_scalars(names):
+        if name == "mean_speed":
+            out.append(x.mean())
+        elif name == "log_rms":
+            out.append(np.log10(max(float(x.std()), 1e-30)))
+        else:
+            if load_torque is None or not np.isfinite(load_torque):
+                raise ValueError("scalars = [..., 'load_torque']: the records' load torque "
+                                 "is not known (Records.operating is None)")
+            out.append(float(load_torque))
+    return np.asarray(out, np.float64)
+
+
 CROP = ("center", "random", None)
 _NOISE_STREAM, _CROP_STREAM = 1, 2
 
@@ -161,6 +214,9 @@ class IASDataset(torch.utils.data.Dataset):
         default 1024 keeps orders up to 512 of the carrier (at 1200 rpm
         input, about 1.6 kHz, above the 1 kHz band of the contribution
         labels).
+    scalars : sequence of str
+        Names of :data:`SCALARS` each item carries beside its signal (see the
+        module docstring); none by default.
     return_dict : bool
         Items are dicts (below); when False, ``(signal, kinds)`` tuples.
 
@@ -171,7 +227,8 @@ class IASDataset(torch.utils.data.Dataset):
     ``class_id`` int64; ``contributions`` float32 (6,); ``planet`` int64
     (6,), -1 where a kind is absent; ``operating`` float32 (2,), the input
     speed [rpm] and the load torque [N m]; ``record`` int64, the global
-    record id; ``window`` int64, the window's index in its record.
+    record id; ``window`` int64, the window's index in its record; with
+    ``scalars``, ``scalars`` float32 (len(scalars),).
 
     Raises
     ------
@@ -181,8 +238,8 @@ class IASDataset(torch.utils.data.Dataset):
         Naming the argument and its accepted range, for a file of another
         schema version, files that differ in fs or samples per record,
         records out of range, ``length`` or ``window`` longer than the
-        shortest selected record, ``hop`` < 1, or an unknown ``normalize``
-        or ``crop``.
+        shortest selected record, ``hop`` < 1, or an unknown ``normalize``,
+        ``crop`` or scalar.
     """
 
     def __init__(self, paths, records=None, *, length: int | None = None,
@@ -190,7 +247,7 @@ class IASDataset(torch.utils.data.Dataset):
                  hop: int | None = None, normalize: str = "none",
                  snr_db: float | None = None, noise_seed: int = 0,
                  order_domain: bool = False, samples_per_rev: int = 1024,
-                 return_dict: bool = True):
+                 scalars=(), return_dict: bool = True):
         if normalize not in NORMALIZE:
             raise ValueError(f"normalize = {normalize!r}: accepted one of {NORMALIZE}")
         if crop not in CROP:
@@ -205,6 +262,7 @@ class IASDataset(torch.utils.data.Dataset):
             raise ValueError(f"samples_per_rev = {samples_per_rev}: accepted an integer >= 2")
         if hop is not None and window is None:
             raise ValueError(f"hop = {hop!r} needs window: accepted hop only with a window")
+        self.scalars = check_scalars(scalars)
         self.table: RecordTable = read_table(paths)
         self.paths = self.table.paths
         self.fs = self.table.fs
@@ -361,16 +419,24 @@ class IASDataset(torch.utils.data.Dataset):
         stored = self._file(int(file[0]))["signals"][int(row[0])]
         return stored.astype(np.float64) + self.table.nominal_speed[record]
 
+    def measured(self, record: int) -> tuple[np.ndarray, np.ndarray]:
+        """The clean IAS of a global record id and the IAS as measured (noise added) [rad/s]."""
+        clean = self.read_record(record)
+        if self.snr_db is None:
+            return clean, clean
+        rng = self._rng(record, _NOISE_STREAM)
+        snr = rng.uniform(*self.snr_db) if isinstance(self.snr_db, tuple) else self.snr_db
+        return clean, add_noise(clean, snr, rng)
+
     def signal(self, index: int) -> np.ndarray:
         """The signal of item ``index`` as a float64 array (L,) (see the module docstring)."""
+        return self._item(index)[0]
+
+    def _item(self, index: int) -> tuple[np.ndarray, np.ndarray]:
         position, w = (int(v) for v in self.item_index[index])
         record = int(self.records[position])
-        clean = self.read_record(record)
-        x = clean
-        if self.snr_db is not None:
-            rng = self._rng(record, _NOISE_STREAM)
-            snr = rng.uniform(*self.snr_db) if isinstance(self.snr_db, tuple) else self.snr_db
-            x = add_noise(clean, snr, rng)
+        clean, x = self.measured(record)
+        scalars = record_scalars(x, self.scalars, self.table.load_torque[record])
         if self.order_domain:
             from sim.analysis import angular_resample
 
@@ -386,7 +452,7 @@ class IASDataset(torch.utils.data.Dataset):
             x = x[start:start + self.length]
         if self.window is not None:
             x = x[w * self.hop: w * self.hop + self.window]
-        return normalise(x, self.normalize)
+        return normalise(x, self.normalize), scalars
 
     def __getitem__(self, index):
         if isinstance(index, (torch.Tensor, np.integer)):
@@ -398,11 +464,12 @@ class IASDataset(torch.utils.data.Dataset):
         position, w = (int(v) for v in self.item_index[index])
         record = int(self.records[position])
         t = self.table
-        signal = torch.from_numpy(self.signal(index).astype(np.float32)[None, :])
+        x, scalars = self._item(index)
+        signal = torch.from_numpy(x.astype(np.float32)[None, :])
         kinds = torch.from_numpy(t.kinds[record].astype(np.float32))
         if not self.return_dict:
             return signal, kinds
-        return {
+        item = {
             "signal": signal,
             "kinds": kinds,
             "class_id": torch.tensor(int(t.class_id[record]), dtype=torch.int64),
@@ -413,6 +480,9 @@ class IASDataset(torch.utils.data.Dataset):
             "record": torch.tensor(record, dtype=torch.int64),
             "window": torch.tensor(w, dtype=torch.int64),
         }
+        if self.scalars:
+            item["scalars"] = torch.from_numpy(scalars.astype(np.float32))
+        return item
 
     # -- bulk labels ----------------------------------------------------------------------
 
@@ -447,4 +517,4 @@ class IASDataset(torch.utils.data.Dataset):
                 f"files={[str(p) for p in self.paths]}, length={self.length}, "
                 f"crop={self.crop!r}, window={self.window}, hop={self.hop}, "
                 f"normalize={self.normalize!r}, snr_db={self.snr_db}, "
-                f"order_domain={self.order_domain})")
+                f"order_domain={self.order_domain}, scalars={list(self.scalars)})")

@@ -56,6 +56,12 @@ class Records:
     def __len__(self) -> int:
         return self.signals.shape[0]
 
+    def subset(self, rows) -> Records:
+        """The records of ``rows`` (indices or a boolean mask), operating conditions kept."""
+        rows = np.asarray(rows)
+        return Records(self.signals[rows], self.fs,
+                       None if self.operating is None else self.operating[rows])
+
     @classmethod
     def from_arrays(cls, arrays: dict, rows=None) -> Records:
         """From :func:`datasets.store.load_arrays` output (optionally a subset of rows)."""

@@ -32,6 +32,16 @@ noise's scatter in each bin shrinks with the number of segments averaged,
 while the mean of a log spectrum does not depend on that number, so a
 network trained on short inputs reads long ones on the same scale.
 
+With ``n_scalars > 0`` the network also reads that many numbers per input
+beside the signal (``forward(x, scalars)``: the record's mean speed, the
+level of its fluctuation, its load; :func:`datasets.torch_dataset.record_scalars`),
+batch-normalised and joined to the features before the shared layer. Why:
+the standardised order-domain input keeps neither the speed nor the level,
+and some faults are told apart from a healthy gearbox by little else (an
+inner-race waviness of order 6 or 9 mostly raises the level of a line that
+the healthy gearbox already has, by an amount that depends on the
+operating condition; docs/benchmark/README.md).
+
 Two heads share a small fully connected layer:
 
 - ``presence``: one logit per fault kind (order of :data:`sim.FAULT_KINDS`);
@@ -101,6 +111,8 @@ class WDCNN(nn.Module):
     spectrum_hop : int, optional
         Step between segments [samples], 1 to ``spectrum_segment`` (None: an
         eighth of the segment).
+    n_scalars : int
+        Numbers per input read beside the signal (0: none), see ``forward``.
 
     Raises
     ------
@@ -115,7 +127,8 @@ class WDCNN(nn.Module):
                  n_kinds: int = N_KINDS, input_length: int | None = None,
                  spectrum_bins: int = 0, spectrum_floor_db: float = -60.0,
                  spectrum_channels: Sequence[int] = (16, 32, 32),
-                 spectrum_segment: int | None = None, spectrum_hop: int | None = None):
+                 spectrum_segment: int | None = None, spectrum_hop: int | None = None,
+                 n_scalars: int = 0):
         super().__init__()
         channels = tuple(int(c) for c in channels)
         for name, value in (("in_channels", in_channels), ("first_kernel", first_kernel),
@@ -128,6 +141,8 @@ class WDCNN(nn.Module):
         if kernel_size % 2 == 0:
             raise ValueError(f"kernel_size = {kernel_size}: accepted an odd width ('same' "
                              "padding)")
+        if isinstance(n_scalars, bool) or not isinstance(n_scalars, int) or n_scalars < 0:
+            raise ValueError(f"n_scalars = {n_scalars!r}: accepted an integer >= 0 (0: none)")
         if not 0.0 <= float(dropout) < 1.0:
             raise ValueError(f"dropout = {dropout!r}: accepted 0 <= dropout < 1")
         self.in_channels, self.first_kernel, self.first_stride = \
@@ -159,6 +174,12 @@ class WDCNN(nn.Module):
             self.spectrum = self._spectrum_branch(
                 in_channels, tuple(int(c) for c in spectrum_channels), pool, hidden)
             width += hidden
+        self.n_scalars = n_scalars
+        if n_scalars:
+            # The scalars' units differ (rad/s, log10 rad/s, N m): batch norm puts them on one
+            # scale, from the training data's own statistics.
+            self.scalar_norm = nn.BatchNorm1d(n_scalars)
+            width += n_scalars
         self.shared = nn.Sequential(nn.Linear(width, hidden), nn.ReLU(inplace=True),
                                     nn.Dropout(float(dropout)))
         self.presence = nn.Linear(hidden, n_kinds)
@@ -306,11 +327,30 @@ class WDCNN(nn.Module):
 
     # -- forward --------------------------------------------------------------------------
 
-    def forward(self, x: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
-        """Presence logits and contribution logits, each (batch, n_kinds), of x (batch, C, L)."""
+    def forward(self, x: torch.Tensor, scalars: torch.Tensor | None = None
+                ) -> tuple[torch.Tensor, torch.Tensor]:
+        """Presence logits and contribution logits, each (batch, n_kinds).
+
+        Parameters
+        ----------
+        x : Tensor
+            (batch, C, L) signals.
+        scalars : Tensor, optional
+            (batch, n_scalars) numbers read beside them; required exactly when
+            ``n_scalars > 0``.
+        """
         if x.ndim != 3 or x.shape[1] != self.in_channels:
             raise ValueError(f"input has shape {tuple(x.shape)}: accepted (batch, "
                              f"{self.in_channels}, length)")
+        if self.n_scalars:
+            if scalars is None or tuple(scalars.shape) != (x.shape[0], self.n_scalars):
+                got = None if scalars is None else tuple(scalars.shape)
+                raise ValueError(f"scalars = {got}: this network reads {self.n_scalars} "
+                                 f"scalars per input, accepted shape ({x.shape[0]}, "
+                                 f"{self.n_scalars})")
+        elif scalars is not None:
+            raise ValueError(f"scalars of shape {tuple(scalars.shape)}: this network reads "
+                             "none (n_scalars = 0)")
         self.check_length(int(x.shape[-1]), "input length")
         h = self.features(x).mean(dim=-1)
         if self.spectrum_bins:
@@ -319,6 +359,8 @@ class WDCNN(nn.Module):
                                  f"exactly input_length = {self.input_length} samples "
                                  "(a spectrum_segment would let it take any longer input)")
             h = torch.cat([h, self.spectrum(self.log_spectrum(x))], dim=-1)
+        if self.n_scalars:
+            h = torch.cat([h, self.scalar_norm(scalars.float()).to(h.dtype)], dim=-1)
         h = self.shared(h)
         return self.presence(h), self.contribution(h)
 

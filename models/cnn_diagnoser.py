@@ -15,7 +15,9 @@ does for an item (in this order): optional angular resampling
 encoder-derived IAS is, and the record is low-passed below the angle
 sampling's Nyquist frequency first), a centre crop to ``length``, windows of ``window``
 samples every ``hop``, and :func:`normalise` of each window on its own
-samples. A record's scores are the mean of its windows' scores.
+samples; with ``scalars``, each input also carries its record's
+:func:`~datasets.torch_dataset.record_scalars`, measured on the whole record
+as given (noise included). A record's scores are the mean of its windows' scores.
 
 The objective (:func:`diagnosis_loss`): binary cross-entropy with logits on
 the presence of each kind (multi-label) plus ``contribution_weight`` times
@@ -44,7 +46,7 @@ import torch.nn.functional as F
 import torch.utils.data
 
 from datasets.labels import N_KINDS
-from datasets.torch_dataset import NORMALIZE, normalise
+from datasets.torch_dataset import NORMALIZE, check_scalars, normalise, record_scalars
 
 from .base import Diagnosis, Records, best_threshold, check_labels
 from .cnn1d import WDCNN, masked_shares, tied_to_length
@@ -169,7 +171,7 @@ class ArrayItems(torch.utils.data.Dataset):
     """Preprocessed windows in memory, served like IASDataset's dict items."""
 
     def __init__(self, signals, kinds: np.ndarray, contributions: np.ndarray,
-                 record: np.ndarray):
+                 record: np.ndarray, scalars: np.ndarray | None = None):
         # (m, L) for inputs of one length, a list of 1D arrays for whole records
         self.signals = torch.from_numpy(np.ascontiguousarray(signals, np.float32)) \
             if isinstance(signals, np.ndarray) else \
@@ -177,13 +179,18 @@ class ArrayItems(torch.utils.data.Dataset):
         self.kinds = torch.from_numpy(np.asarray(kinds, np.float32))
         self.contributions = torch.from_numpy(np.asarray(contributions, np.float32))
         self.record = torch.from_numpy(np.asarray(record, np.int64))
+        self.scalars = None if scalars is None or np.shape(scalars)[-1] == 0 else \
+            torch.from_numpy(np.asarray(scalars, np.float32))
 
     def __len__(self) -> int:
         return len(self.signals)
 
     def __getitem__(self, i):
-        return {"signal": self.signals[i][None, :], "kinds": self.kinds[i],
+        item = {"signal": self.signals[i][None, :], "kinds": self.kinds[i],
                 "contributions": self.contributions[i], "record": self.record[i]}
+        if self.scalars is not None:
+            item["scalars"] = self.scalars[i]
+        return item
 
 
 class LengthBatches(torch.utils.data.Sampler):
@@ -241,8 +248,11 @@ def run_batches(model, loader, *, device: torch.device, amp: bool = True,
             x = batch["signal"].to(device, non_blocking=True)
             kinds = batch["kinds"].to(device, non_blocking=True)
             contributions = batch["contributions"].to(device, non_blocking=True)
+            scalars = batch.get("scalars")
+            if scalars is not None:
+                scalars = scalars.to(device, non_blocking=True)
             with torch.autocast(device.type, dtype=torch.float16, enabled=use_amp):
-                p_logit, c_logit = model(x)
+                p_logit, c_logit = model(x, scalars)
             loss, bce, contrib = diagnosis_loss(p_logit, c_logit, kinds, contributions,
                                                 contribution_weight)
             if training:
@@ -602,8 +612,13 @@ class CNNDiagnoser:
         revolution first (:func:`sim.analysis.angular_resample` with the
         record itself as the speed).
     samples_per_rev : int
+    scalars : sequence of str
+        Names of :data:`datasets.torch_dataset.SCALARS` the network reads
+        beside each input (its ``n_scalars``); ``load_torque`` needs
+        ``Records.operating``.
     net : dict, optional
-        Keyword arguments of :class:`models.cnn1d.WDCNN`.
+        Keyword arguments of :class:`models.cnn1d.WDCNN` (``n_scalars`` follows
+        ``scalars``).
     epochs, batch_size, lr, weight_decay : training settings (AdamW, cosine schedule).
     contribution_weight : float
         Weight of the contribution loss (see the module docstring).
@@ -626,7 +641,7 @@ class CNNDiagnoser:
     def __init__(self, *, length: int | None = None, window: int | None = None,
                  hop: int | None = None, whole: bool = False, normalize: str = "standardize",
                  order_domain: bool = False, samples_per_rev: int = 1024,
-                 net: dict | None = None, epochs: int = 30, batch_size: int = 32,
+                 scalars=(), net: dict | None = None, epochs: int = 30, batch_size: int = 32,
                  lr: float = 1e-3, weight_decay: float = 1e-4,
                  contribution_weight: float = 1.0, val_fraction: float = 0.2,
                  patience: int | None = 8, threshold=0.5, seed: int = 0,
@@ -638,6 +653,7 @@ class CNNDiagnoser:
         self.normalize = normalize
         self.order_domain = order_domain
         self.samples_per_rev = samples_per_rev
+        self.scalars = scalars
         self.net = net
         self.epochs = epochs
         self.batch_size = batch_size
@@ -669,6 +685,18 @@ class CNNDiagnoser:
             signals = [angular_resample(x, x, records.fs, self.samples_per_rev)[1]
                        for x in signals]
         return signals
+
+    def record_scalars(self, records: Records) -> np.ndarray:
+        """The ``scalars`` of each record, (n, len(scalars)) float32 (see the module docstring)."""
+        names = check_scalars(self.scalars)
+        if "load_torque" in names and records.operating is None:
+            raise ValueError(f"scalars = {list(names)}: 'load_torque' needs the records' "
+                             "operating conditions (Records.operating is None)")
+        load = records.operating[:, 1] if records.operating is not None \
+            else np.full(len(records), np.nan)
+        rows = [record_scalars(x, names, t)
+                for x, t in zip(records.signals, load, strict=True)]
+        return np.array(rows, np.float32).reshape(len(records), len(names))
 
     def whole_records(self, records: Records) -> list[np.ndarray]:
         """Each record whole as the fitted network reads it (``whole``): 1D float32 arrays."""
@@ -717,8 +745,12 @@ class CNNDiagnoser:
 
     # -- fit / predict --------------------------------------------------------------------
 
+    def _net_kwargs(self, input_length: int) -> dict:
+        return {**tied_to_length(self.net, input_length),
+                "n_scalars": len(check_scalars(self.scalars))}
+
     def _build(self, input_length: int) -> WDCNN:
-        net = WDCNN(**tied_to_length(self.net, input_length))
+        net = WDCNN(**self._net_kwargs(input_length))
         net.check_length(int(input_length), self._length_name())
         return net
 
@@ -760,17 +792,18 @@ class CNNDiagnoser:
             train_rows = np.arange(len(records))
         else:
             train_rows, val_rows = carve_validation(class_id, self.val_fraction, self.seed)
-            val_records = Records(records.signals[val_rows], records.fs) if val_rows.size \
-                else None
+            val_records = records.subset(val_rows) if val_rows.size else None
             val_kinds, val_contrib = kinds[val_rows], contributions[val_rows]
-        train_records = Records(records.signals[train_rows], records.fs)
+        train_records = records.subset(train_rows)
         x, owner = self.preprocess(train_records)
         train_items = ArrayItems(x, kinds[train_rows][owner],
-                                 contributions[train_rows][owner], owner)
+                                 contributions[train_rows][owner], owner,
+                                 self.record_scalars(train_records)[owner])
         val_items = None
         if val_records is not None and len(val_records):
             xv, owner_v = self.preprocess(val_records)
-            val_items = ArrayItems(xv, val_kinds[owner_v], val_contrib[owner_v], owner_v)
+            val_items = ArrayItems(xv, val_kinds[owner_v], val_contrib[owner_v], owner_v,
+                                   self.record_scalars(val_records)[owner_v])
 
         cuda_ids = [device.index or 0] if device.type == "cuda" else []
         with torch.random.fork_rng(devices=cuda_ids), _deterministic(device.type == "cpu"):
@@ -829,7 +862,9 @@ class CNNDiagnoser:
             self.model_.check_length(int(x.shape[1]), self._length_name())
             sampler = {"batch_size": self.batch_size}
         dummy = np.zeros((len(x), N_KINDS))
-        loader = torch.utils.data.DataLoader(ArrayItems(x, dummy, dummy, owner), **sampler,
+        scalars = self.record_scalars(records)[owner]
+        loader = torch.utils.data.DataLoader(ArrayItems(x, dummy, dummy, owner, scalars),
+                                             **sampler,
                                              pin_memory=self.device_.type == "cuda")
         out = run_batches(self.model_, loader, device=self.device_, amp=self.amp, collect=True)
         agg = by_record(out)
@@ -862,13 +897,14 @@ class CNNDiagnoser:
 
     def meta(self) -> dict:
         """What :meth:`from_checkpoint` needs besides the weights."""
-        return {"net": tied_to_length(self.net, self.input_length_),
+        return {"net": self._net_kwargs(self.input_length_),
                 "input_length": self.input_length_,
                 "fs": self.fs_, "thresholds": [float(t) for t in self.thresholds_],
                 "preprocess": {"length": self.length, "window": self.window, "hop": self.hop,
                                "whole": self.whole,
                                "normalize": self.normalize, "order_domain": self.order_domain,
-                               "samples_per_rev": self.samples_per_rev}}
+                               "samples_per_rev": self.samples_per_rev,
+                               "scalars": list(check_scalars(self.scalars))}}
 
     def save(self, path) -> Path:
         """Save the fitted network with what predicting needs (a checkpoint file)."""
@@ -883,6 +919,9 @@ class CNNDiagnoser:
         if not meta:
             raise ValueError(f"{path} holds no 'meta' (network and preprocessing settings)")
         out = cls(net=meta["net"], device=device, **meta["preprocess"])
+        if int(meta["net"].get("n_scalars", 0)) != len(check_scalars(out.scalars)):
+            raise ValueError(f"{path}: its network reads {meta['net'].get('n_scalars', 0)} "
+                             f"scalars but its preprocessing names {list(out.scalars)}")
         out.device_ = resolve_device(device)
         out.model_ = WDCNN(**meta["net"]).to(out.device_)
         out.model_.load_state_dict(state["model"])

@@ -283,6 +283,33 @@ def test_the_welch_network_trains_on_crops_and_reads_longer_records(learnable, t
     assert (pair["exact_match"], pair["macro_f1"]) == (row["exact_match"], row["macro_f1"])
 
 
+def test_scalars_train_and_the_diagnoser_reads_them_as_train_py_did(learnable, tmp_path):
+    """data.scalars: the network reads them (n_scalars), the checkpoint names them, and a
+    diagnoser loaded from it scores the test split's centre crops as train.py's own test
+    did, so both paths measure the same scalars."""
+    cfg = compose_train(learnable, "data.order_domain=true", "data.samples_per_rev=1024",
+                        "data.length=256", "model=wdcnn_welch", "model.net.channels=[8,16]",
+                        "model.net.first_stride=16", "model.net.spectrum_bins=64",
+                        "model.net.spectrum_segment=128", "model.net.spectrum_hop=32",
+                        "data.scalars=[mean_speed,log_rms,load_torque]",
+                        "trainer.max_epochs=2")
+    train.train(cfg, tmp_path)
+    best = tmp_path / "checkpoints" / "best.pt"
+    meta = load_checkpoint(best)["meta"]
+    assert meta["net"]["n_scalars"] == 3
+    assert meta["preprocess"]["scalars"] == ["mean_speed", "log_rms", "load_torque"]
+    diag = CNNDiagnoser.from_checkpoint(best, device="cpu")
+    assert diag.model_.n_scalars == 3
+    saved = np.load(tmp_path / "test_predictions.npz")
+    data = load_arrays(learnable)
+    records = Records.from_arrays(data, saved["record"])
+    np.testing.assert_allclose(diag.record_outputs(records)[0], saved["scores"], rtol=1e-4,
+                               atol=1e-6)
+    with pytest.raises(ValueError, match=r"data\.scalars = \['rpm'\]: accepted distinct "
+                                         "names of"):
+        train.train(compose_train(learnable, "data.scalars=[rpm]"), tmp_path / "bad")
+
+
 def test_bad_input_gets_a_clear_error(learnable, tmp_path, capsys):
     missing = tmp_path / "nowhere.h5"
     with pytest.raises(FileNotFoundError, match="nowhere.h5 does not exist"):

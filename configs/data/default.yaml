@@ -20,5 +20,7 @@ eval_snr_db: null            # validation and test noise [dB], fixed; null: clea
 noise_seed: 0                # val and test noise use noise_seed + 1, + 2
 order_domain: false          # angle-resample to samples_per_rev per carrier revolution
 samples_per_rev: 1024
+scalars: []                  # read beside the signal, measured on the whole noisy record:
+                             # mean_speed [rad/s], log_rms [log10 rad/s], load_torque [N m]
 batch_size: 32
 num_workers: 0               # DataLoader workers (IASDataset is fork/spawn-safe)

@@ -261,6 +261,36 @@ def test_several_files_concatenate(tiny_dataset, stored):
     assert len(IASDataset([tiny_dataset, tiny_dataset])) == 16
 
 
+def test_scalars_are_measured_on_the_whole_noisy_record(tiny_dataset, stored):
+    """mean_speed and log_rms: the mean and log10 of the fluctuation's RMS of the record as
+    measured (noise included), whole, before resampling, cropping and normalisation; the
+    same for every window of a record; load_torque: the stored operating condition."""
+    names = ["mean_speed", "log_rms", "load_torque"]
+    ds = IASDataset(tiny_dataset, window=64, hop=48, normalize="standardize", snr_db=0.0,
+                    order_domain=True, samples_per_rev=256, scalars=names)
+    assert ds.scalars == tuple(names)
+    for i in (0, 1, 5):
+        item = ds[i]
+        record = int(item["record"])
+        _, measured = ds.measured(record)
+        assert item["scalars"].dtype == torch.float32 and item["scalars"].shape == (3,)
+        np.testing.assert_allclose(item["scalars"].numpy(), [
+            measured.mean(), np.log10(measured.std()), stored["torque"][record]], rtol=1e-6)
+        # At 0 dB the noise doubles the fluctuation's power: log_rms rises by log10(2) / 2.
+        clean = stored["ias"][record]
+        assert abs(float(item["scalars"][1]) - np.log10(clean.std())
+                   - np.log10(2.0) / 2) < 0.01
+        # The mean speed is the record's (noise has none), in rad/s.
+        assert abs(float(item["scalars"][0]) / clean.mean() - 1) < 1e-3
+    first_windows = [i for i in range(len(ds)) if int(ds[i]["record"]) == int(ds[0]["record"])]
+    assert len(first_windows) > 1
+    assert all(torch.equal(ds[i]["scalars"], ds[0]["scalars"]) for i in first_windows)
+    # The signal is what it is without scalars.
+    plain = IASDataset(tiny_dataset, window=64, hop=48, normalize="standardize",
+                       snr_db=0.0, order_domain=True, samples_per_rev=256)
+    assert torch.equal(plain[1]["signal"], ds[1]["signal"]) and "scalars" not in plain[1]
+
+
 @pytest.mark.parametrize(("kwargs", "match"), [
     ({"length": N_SAMPLES + 1}, rf"length = {N_SAMPLES + 1}: accepted 1 <= length <= "
                                 rf"{N_SAMPLES}"),
@@ -284,6 +314,8 @@ def test_several_files_concatenate(tiny_dataset, stored):
     ({"snr_db": "10"}, "snr_db = '10'"),
     ({"noise_seed": -1}, "noise_seed = -1"),
     ({"samples_per_rev": 0}, "samples_per_rev = 0"),
+    ({"scalars": ["speed"]}, r"scalars = \['speed'\]: accepted distinct names of"),
+    ({"scalars": ["log_rms", "log_rms"]}, "scalars = .*: accepted distinct names"),
 ])
 def test_bad_arguments_raise(tiny_dataset, kwargs, match):
     with pytest.raises(ValueError, match=match):

@@ -409,3 +409,72 @@ def test_bad_input_raises(fitted, tmp_path):
     save_checkpoint(tmp_path / "bare.pt", {"model": {}})
     with pytest.raises(ValueError, match="holds no 'meta'"):
         CNNDiagnoser.from_checkpoint(tmp_path / "bare.pt")
+
+
+def test_the_network_reads_scalars_beside_the_signal_and_checks_them():
+    net = WDCNN(n_scalars=2)
+    x = torch.randn(4, 1, 1024)
+    p_logit, c_logit = net(x, torch.randn(4, 2))
+    assert p_logit.shape == c_logit.shape == (4, 6)
+    net.eval()
+    with torch.no_grad():
+        s = torch.randn(4, 2)
+        a, _ = net(x, s)
+        b, _ = net(x, s + torch.tensor([0.0, 5.0]))
+    assert not torch.allclose(a, b)  # the scalars reach the heads
+    with pytest.raises(ValueError, match=r"scalars = None: this network reads 2 scalars per "
+                                         r"input, accepted shape \(4, 2\)"):
+        net(x)
+    with pytest.raises(ValueError, match=r"scalars = \(4, 3\): this network reads 2"):
+        net(x, torch.randn(4, 3))
+    with pytest.raises(ValueError, match=r"scalars of shape \(4, 2\): this network reads "
+                                         r"none \(n_scalars = 0\)"):
+        WDCNN()(x, torch.randn(4, 2))
+    with pytest.raises(ValueError, match="n_scalars = -1: accepted an integer >= 0"):
+        WDCNN(n_scalars=-1)
+
+
+def scalar_task(n: int, seed: int = 0):
+    """Records whose one fault shows in nothing but the operating condition.
+
+    The signals are noise about the carrier speed, one of two; localized outer-race is
+    present exactly where the load is high, ball waviness where the speed is.
+    """
+    rng = np.random.default_rng(seed)
+    omega = rng.choice([10.0, 20.0], n)
+    load = rng.choice([20.0, 100.0], n)
+    x = omega[:, None] * (1 + 0.01 * rng.standard_normal((n, N_SAMPLES)))
+    kinds = np.zeros((n, 6), bool)
+    kinds[:, 4] = load > 50
+    kinds[:, 2] = omega > 15
+    contributions = kinds / np.maximum(kinds.sum(1, keepdims=True), 1)
+    return Records(x, FS, np.column_stack([omega * 30 / np.pi * 4, load])), \
+        {"kinds": kinds, "contributions": contributions}
+
+
+def test_a_diagnoser_with_scalars_learns_what_only_they_tell_and_reloads(tmp_path):
+    """The load and the mean speed are not in the standardised signal: with the scalars the
+    network finds both faults, without them only chance; a reloaded checkpoint reads the
+    same scalars and predicts the same."""
+    records, labels = scalar_task(96, seed=1)
+    test, test_labels = scalar_task(64, seed=2)
+    net = {"first_kernel": 32, "first_stride": 8, "channels": (8, 16, 16), "hidden": 32}
+    common = dict(epochs=12, batch_size=16, lr=3e-3, patience=None, device="cpu",
+                  val_fraction=0.0, net=net)
+    with_scalars = CNNDiagnoser(scalars=["mean_speed", "load_torque"], **common)
+    with_scalars.fit(records, labels)
+    without = CNNDiagnoser(**common).fit(records, labels)
+    right = with_scalars.predict(test).kinds == test_labels["kinds"]
+    assert right[:, [2, 4]].mean() > 0.95
+    chance = (without.predict(test).kinds == test_labels["kinds"])[:, [2, 4]].mean()
+    assert chance < 0.75
+    assert with_scalars.meta()["net"]["n_scalars"] == 2
+    loaded = CNNDiagnoser.from_checkpoint(with_scalars.save(tmp_path / "s.pt"), device="cpu")
+    assert list(loaded.scalars) == ["mean_speed", "load_torque"]
+    np.testing.assert_allclose(loaded.predict(test).scores, with_scalars.predict(test).scores,
+                               rtol=1e-6)
+    with pytest.raises(ValueError, match="'load_torque' needs the records' operating "
+                                         "conditions"):
+        loaded.predict(Records(test.signals, FS))
+    with pytest.raises(ValueError, match=r"scalars = \['rpm'\]: accepted distinct names"):
+        CNNDiagnoser(scalars=["rpm"], **common).fit(records, labels)
