@@ -144,7 +144,8 @@ def build_data(cfg) -> dict:
                 "training needs all three (checkpoints are chosen on val, scores on test)")
     common = dict(length=data.length, window=data.window, hop=data.hop,
                   normalize=str(data.normalize), order_domain=bool(data.order_domain),
-                  samples_per_rev=int(data.samples_per_rev), scalars=_scalars(data))
+                  samples_per_rev=int(data.samples_per_rev), scalars=_scalars(data),
+                  record_spectrum=_record_spectrum(data))
     seed = int(data.noise_seed)
     out = {"splits": splits, "paths": paths}
     try:
@@ -184,15 +185,29 @@ def _scalars(data) -> list[str]:
         raise ConfigError(f"data.{err}") from None
 
 
+def _record_spectrum(data) -> dict | None:
+    """``data.record_spectrum`` checked: None or nfft, bins, floor_db."""
+    from datasets.torch_dataset import check_record_spectrum
+
+    spec = data.get("record_spectrum")
+    try:
+        return check_record_spectrum(None if spec is None else _container(spec))
+    except ValueError as err:
+        raise ConfigError(f"data.{err}") from None
+
+
 def build_model(cfg, length: int, length_name: str = "data.length"):
     """The network of ``cfg.model``, checked against the input length.
 
-    Its ``n_scalars`` is the number of ``data.scalars``.
+    Its ``n_scalars`` is the number of ``data.scalars``, its
+    ``record_spectrum_bins`` those of ``data.record_spectrum``.
     """
     from models.cnn1d import WDCNN, tied_to_length
 
+    spec = _record_spectrum(cfg.data)
     net = {**tied_to_length(_container(cfg.model.net), length),
-           "n_scalars": len(_scalars(cfg.data))}
+           "n_scalars": len(_scalars(cfg.data)),
+           "record_spectrum_bins": spec["bins"] if spec else 0}
     try:
         model = WDCNN(**net)
     except (TypeError, ValueError) as err:
@@ -462,7 +477,8 @@ def _train(cfg, output_dir) -> dict:
                            "hop": cfg.data.hop, "normalize": str(cfg.data.normalize),
                            "order_domain": bool(cfg.data.order_domain),
                            "samples_per_rev": int(cfg.data.samples_per_rev),
-                           "scalars": _scalars(cfg.data)}}
+                           "scalars": _scalars(cfg.data),
+                           "record_spectrum": _record_spectrum(cfg.data)}}
     ckpt_dir = run_dir / "checkpoints"
     metrics = MetricsCSV(run_dir / "metrics.csv", keep_epochs=fitter.epoch)
 

@@ -43,6 +43,14 @@ a record carries the same ones: ``mean_speed``, its mean [rad/s];
 ``load_torque`` [N m], the one that is not in the signal but in the
 operating condition a rig or a turbine's controller logs.
 
+``record_spectrum`` gives each item the log power spectrum of its whole
+record (:func:`record_log_spectrum`), in the item's domain, after step 3 and
+before steps 4-5: a crop keeps the resolution of the record it came from.
+Why: in the order domain a record of 2.5 to 5 carrier revolutions resolves
+lines 0.4 to 0.2 orders apart, where a crop of two revolutions resolves 0.5,
+and a race waviness's line can stand half an order from the healthy
+gearbox's strongest one (docs/benchmark/README.md).
+
 Files are opened lazily: the constructor reads the small per-record arrays
 (labels, operating conditions) once and closes the files; each process
 opens its own read-only handles on its first item (the opening pid is
@@ -126,6 +134,58 @@ def check_scalars(scalars) -> tuple[str, ...]:
     if bad or len(set(names)) != len(names):
         raise ValueError(f"scalars = {list(names)}: accepted distinct names of {list(SCALARS)}")
     return names
+
+
+def check_record_spectrum(spec) -> dict | None:
+    """The ``record_spectrum`` option: None, or a dict of ``nfft``, ``bins``, ``floor_db``."""
+    if spec is None:
+        return None
+    if not isinstance(spec, dict) or set(spec) - {"nfft", "bins", "floor_db"} \
+            or not {"nfft", "bins"} <= set(spec):
+        raise ValueError(f"record_spectrum = {spec!r}: accepted None or a dict of nfft, bins "
+                         "and optionally floor_db")
+    nfft, bins = spec["nfft"], spec["bins"]
+    floor_db = spec.get("floor_db", -60.0)
+    if isinstance(nfft, bool) or not isinstance(nfft, (int, np.integer)) or nfft < 2:
+        raise ValueError(f"record_spectrum.nfft = {nfft!r}: accepted an integer >= 2 "
+                         "(samples, at least the longest record)")
+    if isinstance(bins, bool) or not isinstance(bins, (int, np.integer)) \
+            or not 1 <= bins <= nfft // 2:
+        raise ValueError(f"record_spectrum.bins = {bins!r}: accepted 1 <= bins <= nfft // 2 "
+                         f"= {int(nfft) // 2}")
+    if not (isinstance(floor_db, (int, float)) and -200.0 <= floor_db < 0.0):
+        raise ValueError(f"record_spectrum.floor_db = {floor_db!r}: accepted -200 <= dB < 0")
+    return {"nfft": int(nfft), "bins": int(bins), "floor_db": float(floor_db)}
+
+
+def record_log_spectrum(x, nfft: int, bins: int, floor_db: float = -60.0) -> np.ndarray:
+    """The log power spectrum of one whole record, float32 (bins,): ``record_spectrum``.
+
+    The periodogram (:func:`scipy.signal.periodogram`: the mean removed, a Hann
+    window over the record's own length, zero-padded to ``nfft``), bins 1 to
+    ``bins`` (DC left out; bin k at k / nfft of the sampling rate, e.g. order
+    k / 8 at 1024 samples per revolution and nfft = 8192), each in dB re the
+    power of all bins but DC, floored at ``floor_db``, then scaled as
+    :meth:`models.cnn1d.WDCNN.log_spectrum` scales its input: 0 at the floor,
+    1 for a bin holding all the power.
+
+    Raises
+    ------
+    ValueError
+        If the record is longer than ``nfft`` samples.
+    """
+    import scipy.signal
+
+    x = np.asarray(x, np.float64)
+    if x.size > nfft:
+        raise ValueError(f"record_spectrum.nfft = {nfft}: a record of {x.size} samples is "
+                         f"longer; accepted nfft >= the longest record")
+    _, power = scipy.signal.periodogram(x, window="hann", nfft=nfft, detrend="constant",
+                                        scaling="spectrum")
+    power = power[1:]
+    total = max(float(power.sum()), np.finfo(np.float64).tiny)
+    db = 10.0 * np.log10(np.maximum(power[:bins] / total, 10.0 ** (floor_db / 10.0)))
+    return ((db - floor_db) / -floor_db).astype(np.float32)
 
 
 def record_scalars(measured, names, load_torque: float | None = None) -> np.ndarray:
@@ -217,6 +277,10 @@ class IASDataset(torch.utils.data.Dataset):
     scalars : sequence of str
         Names of :data:`SCALARS` each item carries beside its signal (see the
         module docstring); none by default.
+    record_spectrum : dict, optional
+        ``nfft``, ``bins``, ``floor_db`` of the whole record's log spectrum
+        each item carries (:func:`record_log_spectrum`; see the module
+        docstring); ``nfft`` at least the longest selected record's samples.
     return_dict : bool
         Items are dicts (below); when False, ``(signal, kinds)`` tuples.
 
@@ -228,7 +292,8 @@ class IASDataset(torch.utils.data.Dataset):
     (6,), -1 where a kind is absent; ``operating`` float32 (2,), the input
     speed [rpm] and the load torque [N m]; ``record`` int64, the global
     record id; ``window`` int64, the window's index in its record; with
-    ``scalars``, ``scalars`` float32 (len(scalars),).
+    ``scalars``, ``scalars`` float32 (len(scalars),); with ``record_spectrum``,
+    ``record_spectrum`` float32 (bins,).
 
     Raises
     ------
@@ -247,7 +312,8 @@ class IASDataset(torch.utils.data.Dataset):
                  hop: int | None = None, normalize: str = "none",
                  snr_db: float | None = None, noise_seed: int = 0,
                  order_domain: bool = False, samples_per_rev: int = 1024,
-                 scalars=(), return_dict: bool = True):
+                 scalars=(), record_spectrum: dict | None = None,
+                 return_dict: bool = True):
         if normalize not in NORMALIZE:
             raise ValueError(f"normalize = {normalize!r}: accepted one of {NORMALIZE}")
         if crop not in CROP:
@@ -263,6 +329,7 @@ class IASDataset(torch.utils.data.Dataset):
         if hop is not None and window is None:
             raise ValueError(f"hop = {hop!r} needs window: accepted hop only with a window")
         self.scalars = check_scalars(scalars)
+        self.record_spectrum = check_record_spectrum(record_spectrum)
         self.table: RecordTable = read_table(paths)
         self.paths = self.table.paths
         self.fs = self.table.fs
@@ -279,6 +346,11 @@ class IASDataset(torch.utils.data.Dataset):
         """Samples of each selected record in the item's domain, before cropping."""
         shortest = int(self.record_lengths.min()) if self.records.size else None
         unit = "angle samples" if self.order_domain else "samples"
+        if self.record_spectrum and self.records.size \
+                and self.record_lengths.max() > self.record_spectrum["nfft"]:
+            raise ValueError(f"record_spectrum.nfft = {self.record_spectrum['nfft']}: the "
+                             f"longest selected record spans {int(self.record_lengths.max())} "
+                             f"{unit}; accepted nfft >= that")
         if length is not None:
             length = _positive_int("length", length, unit)
             if shortest is not None and length > shortest:
@@ -432,7 +504,7 @@ class IASDataset(torch.utils.data.Dataset):
         """The signal of item ``index`` as a float64 array (L,) (see the module docstring)."""
         return self._item(index)[0]
 
-    def _item(self, index: int) -> tuple[np.ndarray, np.ndarray]:
+    def _item(self, index: int) -> tuple[np.ndarray, np.ndarray, np.ndarray | None]:
         position, w = (int(v) for v in self.item_index[index])
         record = int(self.records[position])
         clean, x = self.measured(record)
@@ -442,6 +514,8 @@ class IASDataset(torch.utils.data.Dataset):
 
             _, x = angular_resample(x, clean, self.fs, self.samples_per_rev)
             x = x[: self.record_lengths[position]]
+        spectrum = record_log_spectrum(x, **self.record_spectrum) if self.record_spectrum \
+            else None
         start = 0
         if self.length is not None:
             spare = x.size - self.length
@@ -452,7 +526,7 @@ class IASDataset(torch.utils.data.Dataset):
             x = x[start:start + self.length]
         if self.window is not None:
             x = x[w * self.hop: w * self.hop + self.window]
-        return normalise(x, self.normalize), scalars
+        return normalise(x, self.normalize), scalars, spectrum
 
     def __getitem__(self, index):
         if isinstance(index, (torch.Tensor, np.integer)):
@@ -464,7 +538,7 @@ class IASDataset(torch.utils.data.Dataset):
         position, w = (int(v) for v in self.item_index[index])
         record = int(self.records[position])
         t = self.table
-        x, scalars = self._item(index)
+        x, scalars, spectrum = self._item(index)
         signal = torch.from_numpy(x.astype(np.float32)[None, :])
         kinds = torch.from_numpy(t.kinds[record].astype(np.float32))
         if not self.return_dict:
@@ -482,6 +556,8 @@ class IASDataset(torch.utils.data.Dataset):
         }
         if self.scalars:
             item["scalars"] = torch.from_numpy(scalars.astype(np.float32))
+        if spectrum is not None:
+            item["record_spectrum"] = torch.from_numpy(spectrum)
         return item
 
     # -- bulk labels ----------------------------------------------------------------------
@@ -517,4 +593,5 @@ class IASDataset(torch.utils.data.Dataset):
                 f"files={[str(p) for p in self.paths]}, length={self.length}, "
                 f"crop={self.crop!r}, window={self.window}, hop={self.hop}, "
                 f"normalize={self.normalize!r}, snr_db={self.snr_db}, "
-                f"order_domain={self.order_domain}, scalars={list(self.scalars)})")
+                f"order_domain={self.order_domain}, scalars={list(self.scalars)}, "
+                f"record_spectrum={self.record_spectrum})")

@@ -32,6 +32,16 @@ noise's scatter in each bin shrinks with the number of segments averaged,
 while the mean of a log spectrum does not depend on that number, so a
 network trained on short inputs reads long ones on the same scale.
 
+With ``record_spectrum_bins > 0`` the network also reads, per input, the
+log power spectrum of the whole record the input was cut from
+(``forward(x, record_spectrum=...)``, computed by the data pipeline:
+:func:`datasets.torch_dataset.record_log_spectrum`), through a branch like
+the spectral one (narrow convolutions, a flatten that keeps each bin's
+place). Why: the record resolves its lines as finely as its length allows
+(0.2-0.4 orders for the benchmark's records, 0.125-order bins when
+zero-padded to 8192 angle samples), while a training crop of two
+revolutions resolves 0.5 orders; a crop is still what the trunk reads.
+
 With ``n_scalars > 0`` the network also reads that many numbers per input
 beside the signal (``forward(x, scalars)``: the record's mean speed, the
 level of its fluctuation, its load; :func:`datasets.torch_dataset.record_scalars`),
@@ -111,6 +121,11 @@ class WDCNN(nn.Module):
     spectrum_hop : int, optional
         Step between segments [samples], 1 to ``spectrum_segment`` (None: an
         eighth of the segment).
+    record_spectrum_bins : int
+        Bins of the whole record's log spectrum read beside the signal (0:
+        none), see ``forward``; at least ``pool ** len(record_spectrum_channels)``.
+    record_spectrum_channels : sequence of int, optional
+        Output channels of that branch's convolutions (None: ``spectrum_channels``).
     n_scalars : int
         Numbers per input read beside the signal (0: none), see ``forward``.
 
@@ -128,7 +143,8 @@ class WDCNN(nn.Module):
                  spectrum_bins: int = 0, spectrum_floor_db: float = -60.0,
                  spectrum_channels: Sequence[int] = (16, 32, 32),
                  spectrum_segment: int | None = None, spectrum_hop: int | None = None,
-                 n_scalars: int = 0):
+                 record_spectrum_bins: int = 0,
+                 record_spectrum_channels: Sequence[int] | None = None, n_scalars: int = 0):
         super().__init__()
         channels = tuple(int(c) for c in channels)
         for name, value in (("in_channels", in_channels), ("first_kernel", first_kernel),
@@ -141,6 +157,10 @@ class WDCNN(nn.Module):
         if kernel_size % 2 == 0:
             raise ValueError(f"kernel_size = {kernel_size}: accepted an odd width ('same' "
                              "padding)")
+        if isinstance(record_spectrum_bins, bool) or not isinstance(record_spectrum_bins, int) \
+                or record_spectrum_bins < 0:
+            raise ValueError(f"record_spectrum_bins = {record_spectrum_bins!r}: accepted an "
+                             "integer >= 0 (0: none)")
         if isinstance(n_scalars, bool) or not isinstance(n_scalars, int) or n_scalars < 0:
             raise ValueError(f"n_scalars = {n_scalars!r}: accepted an integer >= 0 (0: none)")
         if not 0.0 <= float(dropout) < 1.0:
@@ -172,7 +192,16 @@ class WDCNN(nn.Module):
         width = c_in
         if self.spectrum_bins:
             self.spectrum = self._spectrum_branch(
-                in_channels, tuple(int(c) for c in spectrum_channels), pool, hidden)
+                in_channels, tuple(int(c) for c in spectrum_channels), pool, hidden,
+                self.spectrum_bins)
+            width += hidden
+        self.record_spectrum_bins = record_spectrum_bins
+        if record_spectrum_bins:
+            channels = spectrum_channels if record_spectrum_channels is None \
+                else record_spectrum_channels
+            self.record_spectrum = self._spectrum_branch(
+                1, tuple(int(c) for c in channels), pool, hidden, record_spectrum_bins,
+                "record_spectrum")
             width += hidden
         self.n_scalars = n_scalars
         if n_scalars:
@@ -227,20 +256,21 @@ class WDCNN(nn.Module):
                              f"{int(input_length) // 2}")
         return bins, float(floor_db)
 
-    def _spectrum_branch(self, c_in: int, channels: tuple[int, ...], pool: int,
-                         hidden: int) -> nn.Module:
+    @staticmethod
+    def _spectrum_branch(c_in: int, channels: tuple[int, ...], pool: int, hidden: int,
+                         bins: int, name: str = "spectrum") -> nn.Module:
         if not channels or min(channels) < 1:
-            raise ValueError(f"spectrum_channels = {list(channels)}: accepted one or more "
+            raise ValueError(f"{name}_channels = {list(channels)}: accepted one or more "
                              "integers >= 1")
-        if self.spectrum_bins < pool ** len(channels):
-            raise ValueError(f"spectrum_bins = {self.spectrum_bins}: accepted at least "
+        if bins < pool ** len(channels):
+            raise ValueError(f"{name}_bins = {bins}: accepted at least "
                              f"{pool ** len(channels)} ({len(channels)} poolings by {pool})")
         layers: list[nn.Module] = []
         for c_out in channels:
             layers += [nn.Conv1d(c_in, c_out, 5, padding=2, bias=False),
                        nn.BatchNorm1d(c_out), nn.ReLU(inplace=True), nn.MaxPool1d(pool)]
             c_in = c_out
-        flat = c_in * (self.spectrum_bins // pool ** len(channels))
+        flat = c_in * (bins // pool ** len(channels))
         layers += [nn.Flatten(), nn.Linear(flat, hidden), nn.ReLU(inplace=True)]
         return nn.Sequential(*layers)
 
@@ -327,7 +357,8 @@ class WDCNN(nn.Module):
 
     # -- forward --------------------------------------------------------------------------
 
-    def forward(self, x: torch.Tensor, scalars: torch.Tensor | None = None
+    def forward(self, x: torch.Tensor, scalars: torch.Tensor | None = None,
+                record_spectrum: torch.Tensor | None = None
                 ) -> tuple[torch.Tensor, torch.Tensor]:
         """Presence logits and contribution logits, each (batch, n_kinds).
 
@@ -338,6 +369,9 @@ class WDCNN(nn.Module):
         scalars : Tensor, optional
             (batch, n_scalars) numbers read beside them; required exactly when
             ``n_scalars > 0``.
+        record_spectrum : Tensor, optional
+            (batch, record_spectrum_bins) the log spectrum of each input's whole
+            record; required exactly when ``record_spectrum_bins > 0``.
         """
         if x.ndim != 3 or x.shape[1] != self.in_channels:
             raise ValueError(f"input has shape {tuple(x.shape)}: accepted (batch, "
@@ -351,6 +385,15 @@ class WDCNN(nn.Module):
         elif scalars is not None:
             raise ValueError(f"scalars of shape {tuple(scalars.shape)}: this network reads "
                              "none (n_scalars = 0)")
+        bins = self.record_spectrum_bins
+        if bins and (record_spectrum is None
+                     or tuple(record_spectrum.shape) != (x.shape[0], bins)):
+            got = None if record_spectrum is None else tuple(record_spectrum.shape)
+            raise ValueError(f"record_spectrum = {got}: this network reads a record spectrum "
+                             f"of {bins} bins per input, accepted shape ({x.shape[0]}, {bins})")
+        if not bins and record_spectrum is not None:
+            raise ValueError(f"record_spectrum of shape {tuple(record_spectrum.shape)}: this "
+                             "network reads none (record_spectrum_bins = 0)")
         self.check_length(int(x.shape[-1]), "input length")
         h = self.features(x).mean(dim=-1)
         if self.spectrum_bins:
@@ -359,6 +402,9 @@ class WDCNN(nn.Module):
                                  f"exactly input_length = {self.input_length} samples "
                                  "(a spectrum_segment would let it take any longer input)")
             h = torch.cat([h, self.spectrum(self.log_spectrum(x))], dim=-1)
+        if bins:
+            h = torch.cat([h, self.record_spectrum(record_spectrum[:, None, :].to(h.dtype))],
+                          dim=-1)
         if self.n_scalars:
             h = torch.cat([h, self.scalar_norm(scalars.float()).to(h.dtype)], dim=-1)
         h = self.shared(h)

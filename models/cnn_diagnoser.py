@@ -17,7 +17,9 @@ sampling's Nyquist frequency first), a centre crop to ``length``, windows of ``w
 samples every ``hop``, and :func:`normalise` of each window on its own
 samples; with ``scalars``, each input also carries its record's
 :func:`~datasets.torch_dataset.record_scalars`, measured on the whole record
-as given (noise included). A record's scores are the mean of its windows' scores.
+as given (noise included), and with ``record_spectrum`` the
+:func:`~datasets.torch_dataset.record_log_spectrum` of the whole (resampled)
+record. A record's scores are the mean of its windows' scores.
 
 The objective (:func:`diagnosis_loss`): binary cross-entropy with logits on
 the presence of each kind (multi-label) plus ``contribution_weight`` times
@@ -46,12 +48,21 @@ import torch.nn.functional as F
 import torch.utils.data
 
 from datasets.labels import N_KINDS
-from datasets.torch_dataset import NORMALIZE, check_scalars, normalise, record_scalars
+from datasets.torch_dataset import (
+    NORMALIZE,
+    check_record_spectrum,
+    check_scalars,
+    normalise,
+    record_log_spectrum,
+    record_scalars,
+)
 
 from .base import Diagnosis, Records, best_threshold, check_labels
 from .cnn1d import WDCNN, masked_shares, tied_to_length
 
 CHECKPOINT_FORMAT = "planet-bearing-ias/cnn/1"
+EXTRA_INPUTS = ("scalars", "record_spectrum")
+"""Items' entries a network reads beside the signal (keyword arguments of WDCNN.forward)."""
 MONITORS = {"val_loss": "min", "val_bce": "min", "val_contribution": "min",
             "val_exact_match": "max", "val_macro_f1": "max", "train_loss": "min"}
 """Quantities an epoch can be judged by, and whether lower or higher is better."""
@@ -171,7 +182,7 @@ class ArrayItems(torch.utils.data.Dataset):
     """Preprocessed windows in memory, served like IASDataset's dict items."""
 
     def __init__(self, signals, kinds: np.ndarray, contributions: np.ndarray,
-                 record: np.ndarray, scalars: np.ndarray | None = None):
+                 record: np.ndarray, extras: dict | None = None):
         # (m, L) for inputs of one length, a list of 1D arrays for whole records
         self.signals = torch.from_numpy(np.ascontiguousarray(signals, np.float32)) \
             if isinstance(signals, np.ndarray) else \
@@ -179,8 +190,9 @@ class ArrayItems(torch.utils.data.Dataset):
         self.kinds = torch.from_numpy(np.asarray(kinds, np.float32))
         self.contributions = torch.from_numpy(np.asarray(contributions, np.float32))
         self.record = torch.from_numpy(np.asarray(record, np.int64))
-        self.scalars = None if scalars is None or np.shape(scalars)[-1] == 0 else \
-            torch.from_numpy(np.asarray(scalars, np.float32))
+        # (m, k) arrays of EXTRA_INPUTS, one row per item
+        self.extras = {k: torch.from_numpy(np.ascontiguousarray(v, np.float32))
+                       for k, v in (extras or {}).items()}
 
     def __len__(self) -> int:
         return len(self.signals)
@@ -188,8 +200,7 @@ class ArrayItems(torch.utils.data.Dataset):
     def __getitem__(self, i):
         item = {"signal": self.signals[i][None, :], "kinds": self.kinds[i],
                 "contributions": self.contributions[i], "record": self.record[i]}
-        if self.scalars is not None:
-            item["scalars"] = self.scalars[i]
+        item.update({k: v[i] for k, v in self.extras.items()})
         return item
 
 
@@ -248,11 +259,10 @@ def run_batches(model, loader, *, device: torch.device, amp: bool = True,
             x = batch["signal"].to(device, non_blocking=True)
             kinds = batch["kinds"].to(device, non_blocking=True)
             contributions = batch["contributions"].to(device, non_blocking=True)
-            scalars = batch.get("scalars")
-            if scalars is not None:
-                scalars = scalars.to(device, non_blocking=True)
+            extras = {k: batch[k].to(device, non_blocking=True) for k in EXTRA_INPUTS
+                      if k in batch}
             with torch.autocast(device.type, dtype=torch.float16, enabled=use_amp):
-                p_logit, c_logit = model(x, scalars)
+                p_logit, c_logit = model(x, **extras)
             loss, bce, contrib = diagnosis_loss(p_logit, c_logit, kinds, contributions,
                                                 contribution_weight)
             if training:
@@ -584,6 +594,11 @@ def carve_validation(class_id, fraction: float, seed: int = 0):
 
 # -- the diagnoser ------------------------------------------------------------------------
 
+def _rows(extras: dict, owner: np.ndarray) -> dict:
+    """Each record's extra inputs repeated for its items (``owner``: the record of each)."""
+    return {k: v[owner] for k, v in extras.items()}
+
+
 class CNNDiagnoser:
     """The 1D-CNN (WDCNN-style) diagnoser, with the face of :mod:`models.base`.
 
@@ -616,9 +631,12 @@ class CNNDiagnoser:
         Names of :data:`datasets.torch_dataset.SCALARS` the network reads
         beside each input (its ``n_scalars``); ``load_torque`` needs
         ``Records.operating``.
+    record_spectrum : dict, optional
+        ``nfft``, ``bins``, ``floor_db`` of the whole record's log spectrum the
+        network reads beside each input (its ``record_spectrum_bins``).
     net : dict, optional
-        Keyword arguments of :class:`models.cnn1d.WDCNN` (``n_scalars`` follows
-        ``scalars``).
+        Keyword arguments of :class:`models.cnn1d.WDCNN` (``n_scalars`` and
+        ``record_spectrum_bins`` follow ``scalars`` and ``record_spectrum``).
     epochs, batch_size, lr, weight_decay : training settings (AdamW, cosine schedule).
     contribution_weight : float
         Weight of the contribution loss (see the module docstring).
@@ -641,7 +659,8 @@ class CNNDiagnoser:
     def __init__(self, *, length: int | None = None, window: int | None = None,
                  hop: int | None = None, whole: bool = False, normalize: str = "standardize",
                  order_domain: bool = False, samples_per_rev: int = 1024,
-                 scalars=(), net: dict | None = None, epochs: int = 30, batch_size: int = 32,
+                 scalars=(), record_spectrum: dict | None = None,
+                 net: dict | None = None, epochs: int = 30, batch_size: int = 32,
                  lr: float = 1e-3, weight_decay: float = 1e-4,
                  contribution_weight: float = 1.0, val_fraction: float = 0.2,
                  patience: int | None = 8, threshold=0.5, seed: int = 0,
@@ -654,6 +673,7 @@ class CNNDiagnoser:
         self.order_domain = order_domain
         self.samples_per_rev = samples_per_rev
         self.scalars = scalars
+        self.record_spectrum = record_spectrum
         self.net = net
         self.epochs = epochs
         self.batch_size = batch_size
@@ -686,6 +706,21 @@ class CNNDiagnoser:
                        for x in signals]
         return signals
 
+    def extra_inputs(self, records: Records, signals: list[np.ndarray] | None = None) -> dict:
+        """What the network reads beside each record's signal: (n, k) arrays by name.
+
+        ``signals``: the records as :meth:`_signals` gives them, when already made.
+        """
+        out = {}
+        if check_scalars(self.scalars):
+            out["scalars"] = self.record_scalars(records)
+        spec = check_record_spectrum(self.record_spectrum)
+        if spec:
+            signals = self._signals(records) if signals is None else signals
+            out["record_spectrum"] = np.stack([record_log_spectrum(x, **spec)
+                                               for x in signals])
+        return out
+
     def record_scalars(self, records: Records) -> np.ndarray:
         """The ``scalars`` of each record, (n, len(scalars)) float32 (see the module docstring)."""
         names = check_scalars(self.scalars)
@@ -698,8 +733,12 @@ class CNNDiagnoser:
                 for x, t in zip(records.signals, load, strict=True)]
         return np.array(rows, np.float32).reshape(len(records), len(names))
 
-    def whole_records(self, records: Records) -> list[np.ndarray]:
-        """Each record whole as the fitted network reads it (``whole``): 1D float32 arrays."""
+    def whole_records(self, records: Records, signals: list[np.ndarray] | None = None
+                      ) -> list[np.ndarray]:
+        """Each record whole as the fitted network reads it (``whole``): 1D float32 arrays.
+
+        ``signals``: the records as :meth:`_signals` gives them, when already made.
+        """
         self._check_fitted()
         if self.window is not None:
             raise ValueError(f"whole = True with window = {self.window}: accepted one of them")
@@ -708,20 +747,22 @@ class CNNDiagnoser:
                              f"{self.model_.fixed_length} samples only (its spectral branch "
                              "has no spectrum_segment)")
         items = []
-        for x in self._signals(records):
+        for x in self._signals(records) if signals is None else signals:
             n = self.model_.used_length(x.size)
             self.model_.check_length(n, "a record's length (whole=True)")
             items.append(normalise(x[(x.size - n) // 2:][:n], self.normalize)
                          .astype(np.float32))
         return items
 
-    def preprocess(self, records: Records) -> tuple[np.ndarray, np.ndarray]:
+    def preprocess(self, records: Records, signals: list[np.ndarray] | None = None
+                   ) -> tuple[np.ndarray, np.ndarray]:
         """Network inputs of the records, (m, L) float32, and the record of each input.
 
         Inputs of one length, as :meth:`fit` trains on; see :meth:`whole_records`
-        for the inputs of ``whole``.
+        for the inputs of ``whole``. ``signals``: the records as :meth:`_signals`
+        gives them, when already made.
         """
-        signals = self._signals(records)
+        signals = self._signals(records) if signals is None else signals
         shortest = min(x.size for x in signals)
         length = self.length if self.length is not None else shortest
         if length > shortest:
@@ -746,8 +787,10 @@ class CNNDiagnoser:
     # -- fit / predict --------------------------------------------------------------------
 
     def _net_kwargs(self, input_length: int) -> dict:
+        spec = check_record_spectrum(self.record_spectrum)
         return {**tied_to_length(self.net, input_length),
-                "n_scalars": len(check_scalars(self.scalars))}
+                "n_scalars": len(check_scalars(self.scalars)),
+                "record_spectrum_bins": spec["bins"] if spec else 0}
 
     def _build(self, input_length: int) -> WDCNN:
         net = WDCNN(**self._net_kwargs(input_length))
@@ -798,12 +841,12 @@ class CNNDiagnoser:
         x, owner = self.preprocess(train_records)
         train_items = ArrayItems(x, kinds[train_rows][owner],
                                  contributions[train_rows][owner], owner,
-                                 self.record_scalars(train_records)[owner])
+                                 _rows(self.extra_inputs(train_records), owner))
         val_items = None
         if val_records is not None and len(val_records):
             xv, owner_v = self.preprocess(val_records)
             val_items = ArrayItems(xv, val_kinds[owner_v], val_contrib[owner_v], owner_v,
-                                   self.record_scalars(val_records)[owner_v])
+                                   _rows(self.extra_inputs(val_records), owner_v))
 
         cuda_ids = [device.index or 0] if device.type == "cuda" else []
         with torch.random.fork_rng(devices=cuda_ids), _deterministic(device.type == "cpu"):
@@ -853,17 +896,18 @@ class CNNDiagnoser:
         if self.fs_ is not None and records.fs != self.fs_:
             raise ValueError(f"records at fs = {records.fs} Hz: this network was trained at "
                              f"{self.fs_} Hz")
+        signals = self._signals(records)
         if self.whole:
-            x = self.whole_records(records)
+            x = self.whole_records(records, signals)
             owner = np.arange(len(x))
             sampler = {"batch_sampler": LengthBatches([v.size for v in x], self.batch_size)}
         else:
-            x, owner = self.preprocess(records)
+            x, owner = self.preprocess(records, signals)
             self.model_.check_length(int(x.shape[1]), self._length_name())
             sampler = {"batch_size": self.batch_size}
         dummy = np.zeros((len(x), N_KINDS))
-        scalars = self.record_scalars(records)[owner]
-        loader = torch.utils.data.DataLoader(ArrayItems(x, dummy, dummy, owner, scalars),
+        extras = _rows(self.extra_inputs(records, signals), owner)
+        loader = torch.utils.data.DataLoader(ArrayItems(x, dummy, dummy, owner, extras),
                                              **sampler,
                                              pin_memory=self.device_.type == "cuda")
         out = run_batches(self.model_, loader, device=self.device_, amp=self.amp, collect=True)
@@ -904,7 +948,8 @@ class CNNDiagnoser:
                                "whole": self.whole,
                                "normalize": self.normalize, "order_domain": self.order_domain,
                                "samples_per_rev": self.samples_per_rev,
-                               "scalars": list(check_scalars(self.scalars))}}
+                               "scalars": list(check_scalars(self.scalars)),
+                               "record_spectrum": check_record_spectrum(self.record_spectrum)}}
 
     def save(self, path) -> Path:
         """Save the fitted network with what predicting needs (a checkpoint file)."""
@@ -919,9 +964,12 @@ class CNNDiagnoser:
         if not meta:
             raise ValueError(f"{path} holds no 'meta' (network and preprocessing settings)")
         out = cls(net=meta["net"], device=device, **meta["preprocess"])
-        if int(meta["net"].get("n_scalars", 0)) != len(check_scalars(out.scalars)):
-            raise ValueError(f"{path}: its network reads {meta['net'].get('n_scalars', 0)} "
-                             f"scalars but its preprocessing names {list(out.scalars)}")
+        if out._net_kwargs(meta["input_length"]) != {
+                **tied_to_length(meta["net"], meta["input_length"]),
+                "n_scalars": meta["net"].get("n_scalars", 0),
+                "record_spectrum_bins": meta["net"].get("record_spectrum_bins", 0)}:
+            raise ValueError(f"{path}: its network's n_scalars / record_spectrum_bins do not "
+                             "match its preprocessing's scalars / record_spectrum")
         out.device_ = resolve_device(device)
         out.model_ = WDCNN(**meta["net"]).to(out.device_)
         out.model_.load_state_dict(state["model"])

@@ -108,6 +108,30 @@ def test_the_default_config_composes():
     assert model.fixed_length is None and model.spectrum_bins == 512  # reads whole records
 
 
+def test_every_config_the_makefile_names_exists_and_the_benchmarks_compose():
+    """make demo and make bench-diagnosis name config groups' options: each is a file in
+    configs/ (one that .gitignore hid once broke make demo on a fresh clone)."""
+    import re
+
+    makefile = (REPO / "Makefile").read_text()
+    named = set(re.findall(r"\b(data|model|trainer|optimizer|dataset|operating|executor)="
+                           r"([A-Za-z_0-9]+)", makefile))
+    assert ("data", "benchmark_operating") in named
+    missing = [f"{g}={n}" for g, n in sorted(named)
+               if not (REPO / "configs" / g / f"{n}.yaml").is_file()]
+    assert not missing, missing
+    with initialize_config_dir(config_dir=str(REPO / "configs"), version_base="1.3"):
+        operating = compose(config_name="train", overrides=["data=benchmark_operating"])
+        spectrum = compose(config_name="train", overrides=["data=benchmark_spectrum",
+                                                           "model=wdcnn_welch"])
+    assert operating.data.split.by == "operating" and operating.data.order_domain
+    assert (operating.data.split.val_above_rpm, operating.data.split.test_above_rpm) == \
+        (900.0, 1100.0)
+    assert spectrum.data.length == 2560 and spectrum.data.record_spectrum.nfft == 8192
+    model, _ = train.build_model(spectrum, spectrum.data.length)
+    assert model.record_spectrum_bins == 512 and model.spectrum_bins == 512
+
+
 def test_a_few_epochs_learn_beat_chance_and_write_every_output(learnable, tmp_path):
     cfg = compose_train(learnable, "trainer.max_epochs=8", "trainer.patience=null")
     summary = train.train(cfg, tmp_path)
@@ -283,23 +307,28 @@ def test_the_welch_network_trains_on_crops_and_reads_longer_records(learnable, t
     assert (pair["exact_match"], pair["macro_f1"]) == (row["exact_match"], row["macro_f1"])
 
 
-def test_scalars_train_and_the_diagnoser_reads_them_as_train_py_did(learnable, tmp_path):
-    """data.scalars: the network reads them (n_scalars), the checkpoint names them, and a
-    diagnoser loaded from it scores the test split's centre crops as train.py's own test
-    did, so both paths measure the same scalars."""
+def test_extra_inputs_train_and_the_diagnoser_reads_them_as_train_py_did(learnable, tmp_path):
+    """data.scalars and data.record_spectrum: the network reads them (n_scalars,
+    record_spectrum_bins), the checkpoint names them, and a diagnoser loaded from it scores
+    the test split's centre crops as train.py's own test did, so both paths measure the
+    same scalars and spectra."""
     cfg = compose_train(learnable, "data.order_domain=true", "data.samples_per_rev=1024",
                         "data.length=256", "model=wdcnn_welch", "model.net.channels=[8,16]",
                         "model.net.first_stride=16", "model.net.spectrum_bins=64",
                         "model.net.spectrum_segment=128", "model.net.spectrum_hop=32",
                         "data.scalars=[mean_speed,log_rms,load_torque]",
+                        "+data.record_spectrum={nfft:1024,bins:128}",
                         "trainer.max_epochs=2")
     train.train(cfg, tmp_path)
     best = tmp_path / "checkpoints" / "best.pt"
     meta = load_checkpoint(best)["meta"]
     assert meta["net"]["n_scalars"] == 3
     assert meta["preprocess"]["scalars"] == ["mean_speed", "log_rms", "load_torque"]
+    assert meta["net"]["record_spectrum_bins"] == 128
+    assert meta["preprocess"]["record_spectrum"] == {"nfft": 1024, "bins": 128,
+                                                     "floor_db": -60.0}
     diag = CNNDiagnoser.from_checkpoint(best, device="cpu")
-    assert diag.model_.n_scalars == 3
+    assert diag.model_.n_scalars == 3 and diag.model_.record_spectrum_bins == 128
     saved = np.load(tmp_path / "test_predictions.npz")
     data = load_arrays(learnable)
     records = Records.from_arrays(data, saved["record"])

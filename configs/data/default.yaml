@@ -22,5 +22,7 @@ order_domain: false          # angle-resample to samples_per_rev per carrier rev
 samples_per_rev: 1024
 scalars: []                  # read beside the signal, measured on the whole noisy record:
                              # mean_speed [rad/s], log_rms [log10 rad/s], load_torque [N m]
+record_spectrum: null         # or {nfft: .., bins: .., floor_db: -60}: each input also carries
+                             # its whole record's log spectrum, zero-padded to nfft samples
 batch_size: 32
 num_workers: 0               # DataLoader workers (IASDataset is fork/spawn-safe)

@@ -13,7 +13,7 @@ import torch
 from torch.utils.data import DataLoader
 
 from datasets.store import SCHEMA_VERSION
-from datasets.torch_dataset import IASDataset
+from datasets.torch_dataset import IASDataset, record_log_spectrum
 from sim.analysis import angular_resample
 
 N_SAMPLES = 2048  # the tiny dataset's records
@@ -289,6 +289,62 @@ def test_scalars_are_measured_on_the_whole_noisy_record(tiny_dataset, stored):
     plain = IASDataset(tiny_dataset, window=64, hop=48, normalize="standardize",
                        snr_db=0.0, order_domain=True, samples_per_rev=256)
     assert torch.equal(plain[1]["signal"], ds[1]["signal"]) and "scalars" not in plain[1]
+
+
+def test_the_record_spectrum_is_the_whole_records_periodogram_share():
+    """A sine on a bin of the zero-padded grid: its bin holds (sum w)^2 / (nfft sum w^2) =
+    2 n / (3 nfft) of the one-sided power for a Hann window of n samples (Parseval)."""
+    n, nfft, k0 = 5000, 8192, 400
+    x = 3.0 + np.sin(2 * np.pi * k0 / nfft * np.arange(n))
+    spec = record_log_spectrum(x, nfft=nfft, bins=1024, floor_db=-60.0)
+    assert spec.shape == (1024,) and spec.dtype == np.float32
+    peak_db = spec[k0 - 1] * 60.0 - 60.0  # bin k is spec[k - 1]: DC left out
+    assert abs(peak_db - 10 * np.log10(2 * n / (3 * nfft))) < 0.02
+    assert int(np.argmax(spec)) == k0 - 1 and spec.min() == 0.0  # floored far from the line
+    with pytest.raises(ValueError, match="record_spectrum.nfft = 4096: a record of 5000"):
+        record_log_spectrum(x, nfft=4096, bins=100)
+
+
+def test_the_whole_record_resolves_lines_that_a_two_revolution_segment_merges():
+    """Lines at orders 11 and 11.5 (a race waviness beside the healthy line, as
+    benchmarks/fault_lines.py finds them) in a record of 5 revolutions at 1024 samples a
+    revolution: its own spectrum shows a dip of more than 10 dB between them; the network's
+    2048-sample segments (bins of 0.5 orders) show none."""
+    from models.cnn1d import WDCNN
+
+    theta = np.arange(5 * 1024) / 1024  # revolutions
+    x = np.sin(2 * np.pi * 11.0 * theta) + np.sin(2 * np.pi * 11.5 * theta + 1.0)
+    whole = record_log_spectrum(x, nfft=8192, bins=512) * 60.0 - 60.0  # bins of 1/8 order
+    at = {order: whole[int(order * 8) - 1] for order in (11.0, 11.25, 11.5)}
+    assert at[11.25] < min(at[11.0], at[11.5]) - 10.0
+    net = WDCNN(spectrum_bins=64, spectrum_segment=2048, spectrum_hop=256)
+    welch = net.log_spectrum(torch.from_numpy(x)[None, None].float())[0, 0].numpy()
+    assert abs(welch[21] - welch[22]) * 60.0 < 3.0  # orders 11 and 11.5: adjacent bins, one lobe
+
+
+def test_items_carry_their_whole_records_spectrum(tiny_dataset):
+    spec = {"nfft": 512, "bins": 64, "floor_db": -50.0}
+    ds = IASDataset(tiny_dataset, window=64, hop=48, snr_db=5.0, order_domain=True,
+                    samples_per_rev=256, normalize="standardize", record_spectrum=spec)
+    for i in (0, 1, 4):
+        item = ds[i]
+        record = int(item["record"])
+        clean, measured = ds.measured(record)
+        _, resampled = angular_resample(measured, clean, ds.fs, 256)
+        position = int(np.flatnonzero(ds.records == record)[0])
+        expected = record_log_spectrum(resampled[:ds.record_lengths[position]], **spec)
+        np.testing.assert_allclose(item["record_spectrum"].numpy(), expected, atol=1e-6)
+    assert torch.equal(ds[0]["record_spectrum"], ds[1]["record_spectrum"])  # one record
+    longest = int(ds.record_lengths.max())
+    with pytest.raises(ValueError, match=rf"record_spectrum.nfft = 256: the longest selected "
+                                         rf"record spans {longest} angle samples; accepted "):
+        IASDataset(tiny_dataset, order_domain=True, samples_per_rev=256,
+                   record_spectrum={"nfft": 256, "bins": 32})
+    with pytest.raises(ValueError, match="record_spectrum.bins = 200: accepted 1 <= bins <= "
+                                         "nfft // 2 = 128"):
+        IASDataset(tiny_dataset, record_spectrum={"nfft": 256, "bins": 200})
+    with pytest.raises(ValueError, match="record_spectrum = .*: accepted None or a dict"):
+        IASDataset(tiny_dataset, record_spectrum={"n": 256})
 
 
 @pytest.mark.parametrize(("kwargs", "match"), [

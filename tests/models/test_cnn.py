@@ -478,3 +478,23 @@ def test_a_diagnoser_with_scalars_learns_what_only_they_tell_and_reloads(tmp_pat
         loaded.predict(Records(test.signals, FS))
     with pytest.raises(ValueError, match=r"scalars = \['rpm'\]: accepted distinct names"):
         CNNDiagnoser(scalars=["rpm"], **common).fit(records, labels)
+
+
+def test_the_network_reads_a_record_spectrum_beside_the_signal_and_checks_it():
+    net = WDCNN(record_spectrum_bins=64, spectrum_channels=(4, 8))
+    x = torch.randn(3, 1, 1024)
+    spec = torch.rand(3, 64)
+    net.eval()
+    with torch.no_grad():
+        a, _ = net(x, record_spectrum=spec)
+        b, _ = net(x, record_spectrum=spec.flip(-1))
+    assert a.shape == (3, 6) and not torch.allclose(a, b)  # where a bin stands matters
+    with pytest.raises(ValueError, match=r"record_spectrum = None: this network reads a "
+                                         r"record spectrum of 64 bins per input"):
+        net(x)
+    with pytest.raises(ValueError, match=r"record_spectrum = \(3, 32\)"):
+        net(x, record_spectrum=torch.rand(3, 32))
+    with pytest.raises(ValueError, match=r"this network reads none \(record_spectrum_bins"):
+        WDCNN()(x, record_spectrum=spec)
+    with pytest.raises(ValueError, match="record_spectrum_bins = 4: accepted at least 8"):
+        WDCNN(record_spectrum_bins=4, spectrum_channels=(4, 4, 4))
