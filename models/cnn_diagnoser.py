@@ -838,15 +838,17 @@ class CNNDiagnoser:
             val_records = records.subset(val_rows) if val_rows.size else None
             val_kinds, val_contrib = kinds[val_rows], contributions[val_rows]
         train_records = records.subset(train_rows)
-        x, owner = self.preprocess(train_records)
+        signals = self._signals(train_records)
+        x, owner = self.preprocess(train_records, signals)
         train_items = ArrayItems(x, kinds[train_rows][owner],
                                  contributions[train_rows][owner], owner,
-                                 _rows(self.extra_inputs(train_records), owner))
+                                 _rows(self.extra_inputs(train_records, signals), owner))
         val_items = None
         if val_records is not None and len(val_records):
-            xv, owner_v = self.preprocess(val_records)
+            signals = self._signals(val_records)
+            xv, owner_v = self.preprocess(val_records, signals)
             val_items = ArrayItems(xv, val_kinds[owner_v], val_contrib[owner_v], owner_v,
-                                   _rows(self.extra_inputs(val_records), owner_v))
+                                   _rows(self.extra_inputs(val_records, signals), owner_v))
 
         cuda_ids = [device.index or 0] if device.type == "cuda" else []
         with torch.random.fork_rng(devices=cuda_ids), _deterministic(device.type == "cpu"):
