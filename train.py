@@ -203,11 +203,10 @@ def build_model(cfg, length: int, length_name: str = "data.length"):
     ``record_spectrum_bins`` those of ``data.record_spectrum``.
     """
     from models.cnn1d import WDCNN, tied_to_length
+    from models.cnn_diagnoser import extra_input_sizes
 
-    spec = _record_spectrum(cfg.data)
     net = {**tied_to_length(_container(cfg.model.net), length),
-           "n_scalars": len(_scalars(cfg.data)),
-           "record_spectrum_bins": spec["bins"] if spec else 0}
+           **extra_input_sizes(_scalars(cfg.data), _record_spectrum(cfg.data))}
     try:
         model = WDCNN(**net)
     except (TypeError, ValueError) as err:

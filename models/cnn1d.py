@@ -376,24 +376,11 @@ class WDCNN(nn.Module):
         if x.ndim != 3 or x.shape[1] != self.in_channels:
             raise ValueError(f"input has shape {tuple(x.shape)}: accepted (batch, "
                              f"{self.in_channels}, length)")
-        if self.n_scalars:
-            if scalars is None or tuple(scalars.shape) != (x.shape[0], self.n_scalars):
-                got = None if scalars is None else tuple(scalars.shape)
-                raise ValueError(f"scalars = {got}: this network reads {self.n_scalars} "
-                                 f"scalars per input, accepted shape ({x.shape[0]}, "
-                                 f"{self.n_scalars})")
-        elif scalars is not None:
-            raise ValueError(f"scalars of shape {tuple(scalars.shape)}: this network reads "
-                             "none (n_scalars = 0)")
+        _check_extra("scalars", scalars, x.shape[0], self.n_scalars, "n_scalars",
+                     f"{self.n_scalars} scalars per input")
         bins = self.record_spectrum_bins
-        if bins and (record_spectrum is None
-                     or tuple(record_spectrum.shape) != (x.shape[0], bins)):
-            got = None if record_spectrum is None else tuple(record_spectrum.shape)
-            raise ValueError(f"record_spectrum = {got}: this network reads a record spectrum "
-                             f"of {bins} bins per input, accepted shape ({x.shape[0]}, {bins})")
-        if not bins and record_spectrum is not None:
-            raise ValueError(f"record_spectrum of shape {tuple(record_spectrum.shape)}: this "
-                             "network reads none (record_spectrum_bins = 0)")
+        _check_extra("record_spectrum", record_spectrum, x.shape[0], bins,
+                     "record_spectrum_bins", f"a record spectrum of {bins} bins per input")
         self.check_length(int(x.shape[-1]), "input length")
         h = self.features(x).mean(dim=-1)
         if self.spectrum_bins:
@@ -414,6 +401,18 @@ class WDCNN(nn.Module):
         """Number of (trainable) parameters."""
         return int(sum(p.numel() for p in self.parameters()
                        if p.requires_grad or not trainable_only))
+
+
+def _check_extra(name: str, value, batch: int, size: int, size_name: str, what: str) -> None:
+    """Raise ValueError unless ``value`` is (batch, size) where size > 0 and None where 0."""
+    if size:
+        if value is None or tuple(value.shape) != (batch, size):
+            got = None if value is None else tuple(value.shape)
+            raise ValueError(f"{name} = {got}: this network reads {what}, accepted shape "
+                             f"({batch}, {size})")
+    elif value is not None:
+        raise ValueError(f"{name} of shape {tuple(value.shape)}: this network reads none "
+                         f"({size_name} = 0)")
 
 
 def tied_to_length(net: dict, input_length: int) -> dict:

@@ -594,6 +594,17 @@ def carve_validation(class_id, fraction: float, seed: int = 0):
 
 # -- the diagnoser ------------------------------------------------------------------------
 
+def extra_input_sizes(scalars=(), record_spectrum: dict | None = None) -> dict:
+    """The WDCNN keyword arguments that follow what it reads beside the signal.
+
+    ``n_scalars``: the number of ``scalars``; ``record_spectrum_bins``: the
+    bins of ``record_spectrum`` (0 without one).
+    """
+    spec = check_record_spectrum(record_spectrum)
+    return {"n_scalars": len(check_scalars(scalars)),
+            "record_spectrum_bins": spec["bins"] if spec else 0}
+
+
 def _rows(extras: dict, owner: np.ndarray) -> dict:
     """Each record's extra inputs repeated for its items (``owner``: the record of each)."""
     return {k: v[owner] for k, v in extras.items()}
@@ -787,10 +798,8 @@ class CNNDiagnoser:
     # -- fit / predict --------------------------------------------------------------------
 
     def _net_kwargs(self, input_length: int) -> dict:
-        spec = check_record_spectrum(self.record_spectrum)
         return {**tied_to_length(self.net, input_length),
-                "n_scalars": len(check_scalars(self.scalars)),
-                "record_spectrum_bins": spec["bins"] if spec else 0}
+                **extra_input_sizes(self.scalars, self.record_spectrum)}
 
     def _build(self, input_length: int) -> WDCNN:
         net = WDCNN(**self._net_kwargs(input_length))
@@ -966,10 +975,8 @@ class CNNDiagnoser:
         if not meta:
             raise ValueError(f"{path} holds no 'meta' (network and preprocessing settings)")
         out = cls(net=meta["net"], device=device, **meta["preprocess"])
-        if out._net_kwargs(meta["input_length"]) != {
-                **tied_to_length(meta["net"], meta["input_length"]),
-                "n_scalars": meta["net"].get("n_scalars", 0),
-                "record_spectrum_bins": meta["net"].get("record_spectrum_bins", 0)}:
+        sizes = extra_input_sizes(out.scalars, out.record_spectrum)
+        if any(meta["net"].get(k, 0) != v for k, v in sizes.items()):
             raise ValueError(f"{path}: its network's n_scalars / record_spectrum_bins do not "
                              "match its preprocessing's scalars / record_spectrum")
         out.device_ = resolve_device(device)
