@@ -305,6 +305,18 @@ def test_the_welch_network_trains_on_crops_and_reads_longer_records(learnable, t
     assert pair["cnn_networks"] == 2
     np.testing.assert_allclose(pair["thresholds"], row["thresholds"])
     assert (pair["exact_match"], pair["macro_f1"]) == (row["exact_match"], row["macro_f1"])
+    # benchmarks/misses.py reads a split as the benchmark does (whole, the checkpoint's
+    # thresholds): its exact match on the test split is the benchmark's.
+    assert bench.main(["--data", str(learnable), "--out", str(out), "--methods", "cnn",
+                       "--cnn-checkpoint", best, "--cnn-whole", "--snr", "inf",
+                       "--no-operating-split"]) == 0
+    plain, = json.loads((out / "results.json").read_text())
+    assert load_benchmark("misses").main(["--data", str(learnable), "--checkpoint", best,
+                                          "--split", "test", "--snr", "inf",
+                                          "--out", str(tmp_path / "misses.json")]) == 0
+    missed = json.loads((tmp_path / "misses.json").read_text())["by_snr_db"]["inf"]
+    assert missed["records"] == plain["n_test"]
+    assert missed["exact_match"] == pytest.approx(plain["exact_match"])
 
 
 def test_extra_inputs_train_and_the_diagnoser_reads_them_as_train_py_did(learnable, tmp_path):

@@ -1,0 +1,137 @@
+"""What a trained CNN gets wrong, by fault kind, and the race wavinesses it misses by order.
+
+Run ``python benchmarks/misses.py --data data/benchmark.h5 --checkpoint
+outputs/benchmark/train/checkpoints/best.pt [--split val] [--snr inf 0]``.
+
+Scores the checkpoint's network on its ``train.py`` run's validation split
+(default; ``--split test`` for the test split, once the network is chosen)
+as ``benchmarks/diagnosis.py --cnn-whole`` reads it (each whole record at
+once, the checkpoint's thresholds), clean and at each ``--snr``, with the
+noise ``diagnosis.py`` adds. Printed per SNR: the exact match, the records
+wrong only through the race wavinesses, and per kind the faults missed and
+the false alarms; for each distributed kind, the share missed by waviness
+order and the median amplitude [um] of the missed and of the found ones.
+``--out`` also writes the figures as JSON.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+from pathlib import Path
+
+import h5py
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+
+from diagnosis import checkpoint_splits, noisy  # noqa: E402
+
+from sim import FAULT_KINDS  # noqa: E402
+
+DISTRIBUTED = [k for k, kind in enumerate(FAULT_KINDS) if kind.startswith("distributed")]
+RACES = [k for k in DISTRIBUTED if FAULT_KINDS[k] != "distributed_ball"]
+
+
+def misses(truth, predicted, order, amplitude) -> dict:
+    """Errors of predicted kinds against the truth, (n, 6) bool each.
+
+    ``order`` and ``amplitude`` [m] are (n, 6), the waviness of each record's
+    distributed faults (NaN where a kind is absent or localized). Returns the
+    exact match, ``race_only`` (records wrong through race wavinesses alone)
+    and, per kind, ``faults``, ``missed``, ``false_alarms``; for distributed
+    kinds also ``by_order`` ({order: [missed, faults]}) and the median
+    amplitude [m] of the missed (``missed_amplitude``) and found ones.
+    """
+    truth, predicted = np.asarray(truth, bool), np.asarray(predicted, bool)
+    wrong = truth != predicted
+    others = [k for k in range(len(FAULT_KINDS)) if k not in RACES]
+    out = {"records": int(len(truth)), "exact_match": float(1.0 - wrong.any(1).mean()),
+           "race_only": int((wrong[:, RACES].any(1) & ~wrong[:, others].any(1)).sum()),
+           "per_kind": {}}
+    for k, kind in enumerate(FAULT_KINDS):
+        missed = truth[:, k] & ~predicted[:, k]
+        row = {"faults": int(truth[:, k].sum()), "missed": int(missed.sum()),
+               "false_alarms": int((~truth[:, k] & predicted[:, k]).sum())}
+        if k in DISTRIBUTED:
+            orders = np.asarray(order)[:, k]
+            amp = np.asarray(amplitude)[:, k]
+            found = truth[:, k] & predicted[:, k]
+            row["by_order"] = {int(o): [int((missed & (orders == o)).sum()),
+                                        int((truth[:, k] & (orders == o)).sum())]
+                               for o in np.unique(orders[truth[:, k] & np.isfinite(orders)])}
+            row["missed_amplitude"] = _median(amp[missed])
+            row["found_amplitude"] = _median(amp[found])
+        out["per_kind"][kind] = row
+    return out
+
+
+def _median(values) -> float | None:
+    """The median of the finite values, None if there are none (labels unknown)."""
+    values = np.asarray(values, float)
+    values = values[np.isfinite(values)]
+    return float(np.median(values)) if values.size else None
+
+
+def _um(metres: float | None) -> str:
+    return "-" if metres is None else f"{metres * 1e6:.2f} um"
+
+
+def report(result: dict, snr_db: float) -> str:
+    """One SNR's figures as text."""
+    snr = "clean" if math.isinf(snr_db) else f"{snr_db:g} dB"
+    lines = [f"{snr}: exact match {result['exact_match']:.3f} over {result['records']} records; "
+             f"{result['race_only']} wrong through the race wavinesses alone"]
+    for kind, row in result["per_kind"].items():
+        line = (f"  {kind:18s} missed {row['missed']:4d} of {row['faults']:4d}, "
+                f"false alarms {row['false_alarms']:4d}")
+        if "by_order" in row and row["missed"]:
+            line += ("; missed by order " + " ".join(f"{o}:{m}/{n}" for o, (m, n)
+                                                     in row["by_order"].items())
+                     + "; amplitude missed " + _um(row["missed_amplitude"]) + ", found "
+                     + _um(row["found_amplitude"]))
+        lines.append(line)
+    return "\n".join(lines)
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--data", required=True, help="the dataset the checkpoint's run read")
+    parser.add_argument("--checkpoint", required=True, help="a train.py run's best.pt")
+    parser.add_argument("--split", choices=("val", "test"), default="val")
+    parser.add_argument("--snr", type=float, nargs="+", default=[math.inf, 0.0])
+    parser.add_argument("--seed", type=int, default=0, help="noise seed, as diagnosis.py's")
+    parser.add_argument("--out", type=Path, help="a JSON file for the figures")
+    args = parser.parse_args(argv)
+    for name in ("data", "checkpoint"):
+        if not Path(getattr(args, name)).is_file():
+            parser.error(f"--{name} {getattr(args, name)}: no such file")
+
+    from datasets.store import load_arrays
+    from models.base import Records
+    from models.cnn_diagnoser import CNNDiagnoser
+
+    rows = checkpoint_splits(args.checkpoint, args.data)[args.split]
+    data = load_arrays(args.data, rows)
+    with h5py.File(args.data, "r") as f:
+        order, amplitude = (f[f"labels/{name}"][:][rows] for name in ("order", "amplitude"))
+    cnn = CNNDiagnoser.from_checkpoint(args.checkpoint)
+    if cnn.model_.fixed_length is None:  # reads each whole record, as diagnosis.py --cnn-whole
+        cnn.length, cnn.window, cnn.whole = None, None, True
+    results = {}
+    for snr in args.snr:
+        records = noisy(Records.from_arrays(data), snr, args.seed + 1, rows)
+        result = misses(data["kinds"], cnn.predict(records).kinds, order, amplitude)
+        results["inf" if math.isinf(snr) else f"{snr:g}"] = result
+        print(report(result, snr), flush=True)
+    if args.out:
+        args.out.parent.mkdir(parents=True, exist_ok=True)
+        args.out.write_text(json.dumps({"split": args.split, "by_snr_db": results}, indent=1))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
