@@ -23,11 +23,11 @@ demo: env  ## the whole job on a small default: dataset, training, benchmark
 	$(BIN)/python -m datasets.generate dataset=small dataset.name=demo dataset.n_records=240 \
 		operating=range_benchmark dataset.overwrite=true executor.progress=false \
 		hydra.run.dir=outputs/demo/generate
-	$(BIN)/python train.py data=benchmark data.paths=[data/demo.h5] data.batch_size=16 \
+	$(BIN)/python train.py data=benchmark_scalars data.paths=[data/demo.h5] data.batch_size=16 \
 		model=wdcnn_welch trainer.max_epochs=60 trainer.progress=false \
 		hydra.run.dir=outputs/demo/train
-	$(BIN)/python train.py data=benchmark_operating data.paths=[data/demo.h5] data.batch_size=16 \
-		model=wdcnn_welch trainer.max_epochs=60 trainer.progress=false \
+	$(BIN)/python train.py data=benchmark_scalars_operating data.paths=[data/demo.h5] \
+		data.batch_size=16 model=wdcnn_welch trainer.max_epochs=60 trainer.progress=false \
 		hydra.run.dir=outputs/demo/train_operating
 	$(BIN)/python benchmarks/diagnosis.py --data data/demo.h5 --out outputs/demo/benchmark \
 		--cnn-checkpoint outputs/demo/train/checkpoints/best.pt \
@@ -47,13 +47,14 @@ bench: env  ## speed benchmarks (figures go to the README)
 	$(BIN)/python benchmarks/sim_speed.py
 	$(BIN)/python benchmarks/generate_speed.py
 
-bench-diagnosis: env  ## the CNN against the baselines on 10,000 records (~2 h on 2 cores)
+bench-diagnosis: env  ## the CNN against the baselines on 10,000 records (~3 h on 2 cores)
 	$(BIN)/python -m datasets.generate dataset=benchmark operating=range_benchmark \
 		executor.progress=false hydra.run.dir=outputs/benchmark/generate
-	$(BIN)/python train.py data=benchmark model=wdcnn_welch model.tune_thresholds=true \
+	$(BIN)/python train.py data=benchmark_scalars model=wdcnn_welch model.tune_thresholds=true \
 		trainer=benchmark trainer.progress=false hydra.run.dir=outputs/benchmark/train
-	$(BIN)/python train.py data=benchmark_operating model=wdcnn_welch model.tune_thresholds=true \
-		trainer=benchmark trainer.progress=false hydra.run.dir=outputs/benchmark/train_operating
+	$(BIN)/python train.py data=benchmark_scalars_operating model=wdcnn_welch \
+		model.tune_thresholds=true trainer=benchmark trainer.progress=false \
+		hydra.run.dir=outputs/benchmark/train_operating
 	$(BIN)/python benchmarks/diagnosis.py --data data/benchmark.h5 --out outputs/benchmark/diagnosis \
 		--cnn-checkpoint outputs/benchmark/train/checkpoints/best.pt \
 		--cnn-operating-checkpoint outputs/benchmark/train_operating/checkpoints/best.pt --cnn-whole \

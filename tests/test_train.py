@@ -116,7 +116,7 @@ def test_every_config_the_makefile_names_exists_and_the_benchmarks_compose():
     makefile = (REPO / "Makefile").read_text()
     named = set(re.findall(r"\b(data|model|trainer|optimizer|dataset|operating|executor)="
                            r"([A-Za-z_0-9]+)", makefile))
-    assert ("data", "benchmark_operating") in named
+    assert {("data", "benchmark_scalars"), ("data", "benchmark_scalars_operating")} <= named
     missing = [f"{g}={n}" for g, n in sorted(named)
                if not (REPO / "configs" / g / f"{n}.yaml").is_file()]
     assert not missing, missing
@@ -124,12 +124,22 @@ def test_every_config_the_makefile_names_exists_and_the_benchmarks_compose():
         operating = compose(config_name="train", overrides=["data=benchmark_operating"])
         spectrum = compose(config_name="train", overrides=["data=benchmark_spectrum",
                                                            "model=wdcnn_welch"])
+        scalars = compose(config_name="train", overrides=["data=benchmark_scalars",
+                                                          "model=wdcnn_welch"])
+        scalars_operating = compose(config_name="train",
+                                    overrides=["data=benchmark_scalars_operating"])
     assert operating.data.split.by == "operating" and operating.data.order_domain
     assert (operating.data.split.val_above_rpm, operating.data.split.test_above_rpm) == \
         (900.0, 1100.0)
     assert spectrum.data.length == 2560 and spectrum.data.record_spectrum.nfft == 8192
     model, _ = train.build_model(spectrum, spectrum.data.length)
     assert model.record_spectrum_bins == 512 and model.spectrum_bins == 512
+    # The recipe of make bench-diagnosis: the spectrum's, with the scalars, on either split.
+    for cfg, by in ((scalars, "record"), (scalars_operating, "operating")):
+        assert list(cfg.data.scalars) == ["mean_speed", "log_rms", "load_torque"]
+        assert cfg.data.record_spectrum == spectrum.data.record_spectrum
+        assert cfg.data.split.by == by and cfg.data.length == 2560
+    assert scalars_operating.data.split == operating.data.split
 
 
 def test_a_few_epochs_learn_beat_chance_and_write_every_output(learnable, tmp_path):
