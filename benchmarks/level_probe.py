@@ -24,7 +24,6 @@ AUROC on the rest) on four feature sets:
 
 from __future__ import annotations
 
-import argparse
 import sys
 from pathlib import Path
 
@@ -32,8 +31,10 @@ import h5py
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+sys.path.insert(0, str(Path(__file__).resolve().parent))
 
-from datasets.splits import split_records  # noqa: E402
+from resolution_probe import training_split_arguments, training_split_records  # noqa: E402
+
 from datasets.torch_dataset import IASDataset  # noqa: E402
 
 SPECTRUM = {"nfft": 8192, "bins": 512, "floor_db": -60.0}
@@ -114,18 +115,9 @@ def probe(sets: dict, kinds, fit, seed: int = 0) -> dict:
 
 
 def main(argv=None) -> int:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--data", required=True, help="a dataset file (the benchmark's)")
-    parser.add_argument("--n", type=int, default=2400, help="training-split records read")
-    parser.add_argument("--snr-db", type=float, default=None, help="default: clean")
-    parser.add_argument("--split-seed", type=int, default=0, help="train.py's data.split.seed")
+    parser = training_split_arguments(__doc__.splitlines()[0], None, "noise [dB]; default: clean")
     args = parser.parse_args(argv)
-    if not Path(args.data).is_file():
-        parser.error(f"--data {args.data}: no such file")
-    if args.n < 20:
-        parser.error(f"--n {args.n}: accepted at least 20 records")
-    train = split_records(args.data, fractions=(0.7, 0.15, 0.15), seed=args.split_seed)["train"]
-    records = np.sort(train)[:args.n]
+    records = training_split_records(parser, args)
     s = spectra(args.data, records, args.snr_db)
     fit = np.arange(records.size) < int(0.7 * records.size)
     scores = probe(feature_sets(s, fit), s["kinds"], fit)

@@ -80,19 +80,31 @@ def probe(features: dict, fit_fraction: float = 0.7, seed: int = 0) -> dict:
     return out
 
 
-def main(argv=None) -> int:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+def training_split_arguments(description: str, snr_db: float | None, snr_help: str):
+    """The parser of a probe that reads the first ``--n`` records of the training split."""
+    parser = argparse.ArgumentParser(description=description)
     parser.add_argument("--data", required=True, help="a dataset file (the benchmark's)")
     parser.add_argument("--n", type=int, default=2400, help="training-split records read")
-    parser.add_argument("--snr-db", type=float, default=0.0)
+    parser.add_argument("--snr-db", type=float, default=snr_db, help=snr_help)
     parser.add_argument("--split-seed", type=int, default=0, help="train.py's data.split.seed")
-    args = parser.parse_args(argv)
+    return parser
+
+
+def training_split_records(parser, args) -> np.ndarray:
+    """The first ``args.n`` records (sorted) of train.py's training split of ``args.data``;
+    the parser refuses a missing file or fewer than 20 records, before any work."""
     if not Path(args.data).is_file():
         parser.error(f"--data {args.data}: no such file")
     if args.n < 20:
         parser.error(f"--n {args.n}: accepted at least 20 records")
     train = split_records(args.data, fractions=(0.7, 0.15, 0.15), seed=args.split_seed)["train"]
-    records = np.sort(train)[:args.n]
+    return np.sort(train)[:args.n]
+
+
+def main(argv=None) -> int:
+    parser = training_split_arguments(__doc__.splitlines()[0], 0.0, "noise [dB]")
+    args = parser.parse_args(argv)
+    records = training_split_records(parser, args)
     features = spectra(args.data, records, args.snr_db)
     scores = probe(features)
     print(f"{records.size} training-split records at {args.snr_db:g} dB (fit on 70 %, AUROC "
