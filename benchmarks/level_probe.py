@@ -33,7 +33,13 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
-from resolution_probe import training_split_arguments, training_split_records  # noqa: E402
+from resolution_probe import (  # noqa: E402
+    KINDS,
+    fit_rows,
+    probe,
+    training_split_arguments,
+    training_split_records,
+)
 
 from datasets.torch_dataset import IASDataset  # noqa: E402
 
@@ -41,7 +47,6 @@ SPECTRUM = {"nfft": 8192, "bins": 512, "floor_db": -60.0}
 SCALARS = ["mean_speed", "log_rms", "load_torque"]
 BALL_PASS_ORDER = 10.9   # the benchmark bearing's inner-race ball pass [carrier orders]
 LINES = 5
-KINDS = {"distributed_inner": 0, "distributed_outer": 1}
 
 
 def spectra(path, records, snr_db: float | None, noise_seed: int = 1) -> dict:
@@ -91,27 +96,11 @@ def feature_sets(s: dict, fit) -> dict:
     """The four feature sets of the module docstring; references from ``fit`` rows only."""
     healthy = np.asarray(fit) & ~s["kinds"].any(axis=1)
     reference = healthy_reference(s["absolute"], s["condition"], healthy)
-    speed_load = s["scalars"][:, [0, 2]]
+    lines = line_levels(s["absolute"])
     return {"relative": np.hstack([s["relative"], s["scalars"]]),
-            "lines": np.hstack([line_levels(s["absolute"]), speed_load]),
-            "line residual": line_levels(s["absolute"]) - line_levels(reference),
+            "lines": np.hstack([lines, s["scalars"][:, [0, 2]]]),   # speed and load
+            "line residual": lines - line_levels(reference),
             "residual": s["absolute"] - reference}
-
-
-def probe(sets: dict, kinds, fit, seed: int = 0) -> dict:
-    """AUROC per (kind, feature set) of trees fit on the ``fit`` rows, scored on the rest."""
-    from sklearn.ensemble import HistGradientBoostingClassifier
-    from sklearn.metrics import roc_auc_score
-
-    fit = np.asarray(fit)
-    out = {}
-    for kind, k in KINDS.items():
-        y = np.asarray(kinds)[:, k]
-        for name, x in sets.items():
-            model = HistGradientBoostingClassifier(max_iter=300, learning_rate=0.05,
-                                                   random_state=seed).fit(x[fit], y[fit])
-            out[(kind, name)] = float(roc_auc_score(y[~fit], model.predict_proba(x[~fit])[:, 1]))
-    return out
 
 
 def main(argv=None) -> int:
@@ -119,8 +108,8 @@ def main(argv=None) -> int:
     args = parser.parse_args(argv)
     records = training_split_records(parser, args)
     s = spectra(args.data, records, args.snr_db)
-    fit = np.arange(records.size) < int(0.7 * records.size)
-    scores = probe(feature_sets(s, fit), s["kinds"], fit)
+    fit = fit_rows(records.size)
+    scores = probe({**feature_sets(s, fit), "kinds": s["kinds"]})
     names = ("relative", "lines", "line residual", "residual")
     snr = "clean" if args.snr_db is None else f"{args.snr_db:g} dB"
     print(f"{records.size} training-split records, {snr} (fit on 70 %, AUROC on 30 %)\n\n"

@@ -61,17 +61,24 @@ def spectra(path, records, snr_db: float, noise_seed: int = 1) -> dict:
     return {k: np.asarray(v) for k, v in out.items()}
 
 
+def fit_rows(n: int, fit_fraction: float = 0.7) -> np.ndarray:
+    """(n,) bool: the first rows, which a probe fits on (the rest it scores)."""
+    return np.arange(n) < int(fit_fraction * n)
+
+
 def probe(features: dict, fit_fraction: float = 0.7, seed: int = 0) -> dict:
-    """AUROC per kind and feature set of a gradient-boosted classifier, fit on the first rows."""
+    """AUROC per kind and feature set of a gradient-boosted classifier, fit on the first rows.
+
+    ``features``: ``kinds`` (n, 6) and any number of named (n, m) feature sets.
+    """
     from sklearn.ensemble import HistGradientBoostingClassifier
     from sklearn.metrics import roc_auc_score
 
-    n = len(features["kinds"])
-    fit = np.arange(n) < int(fit_fraction * n)
+    fit = fit_rows(len(features["kinds"]), fit_fraction)
     out = {}
     for kind, k in KINDS.items():
-        y = features["kinds"][:, k]
-        for name in ("segments", "crop", "whole"):
+        y = np.asarray(features["kinds"])[:, k]
+        for name in (key for key in features if key != "kinds"):
             model = HistGradientBoostingClassifier(max_iter=300, learning_rate=0.05,
                                                    random_state=seed)
             model.fit(features[name][fit], y[fit])

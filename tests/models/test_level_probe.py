@@ -46,7 +46,8 @@ def test_a_line_rescaled_by_the_fault_is_found_against_the_reference_only(bench)
     s = {"absolute": absolute, "relative": absolute - absolute.mean(1, keepdims=True),
          "scalars": np.zeros((n, 3)), "kinds": kinds, "condition": condition}
     fit = np.arange(n) < int(0.7 * n)
-    scores = bench.probe(bench.feature_sets(s, fit), kinds, fit)
+    scores = load_benchmark("resolution_probe").probe({**bench.feature_sets(s, fit),
+                                                       "kinds": kinds})
     assert scores[("distributed_inner", "residual")] > 0.95
     assert scores[("distributed_inner", "line residual")] > 0.95
     assert scores[("distributed_inner", "lines")] < 0.75  # no speed or load to go by here
