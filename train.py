@@ -142,12 +142,27 @@ def build_data(cfg) -> dict:
                 f"data.split: the {name} split is empty (by={split.by}, fractions="
                 f"{list(split.fractions)}, {sum(s.size for s in splits.values())} records): "
                 "training needs all three (checkpoints are chosen on val, scores on test)")
+    reference = None
+    if _healthy_reference(data):
+        from datasets.healthy_reference import HealthyReference
+
+        if _record_spectrum(data) is None:
+            raise ConfigError("data.healthy_reference = true needs data.record_spectrum: "
+                              "accepted true only with a record spectrum")
+        try:
+            reference = HealthyReference.of_files(paths, _record_spectrum(data),
+                                                  bool(data.order_domain),
+                                                  int(data.samples_per_rev))
+        except ValueError as err:
+            raise ConfigError(f"data.{err}") from None
+        print(f"train: healthy reference simulated at {len(reference.conditions)} operating "
+              "conditions", flush=True)
     common = dict(length=data.length, window=data.window, hop=data.hop,
                   normalize=str(data.normalize), order_domain=bool(data.order_domain),
                   samples_per_rev=int(data.samples_per_rev), scalars=_scalars(data),
-                  record_spectrum=_record_spectrum(data))
+                  record_spectrum=_record_spectrum(data), healthy_reference=reference)
     seed = int(data.noise_seed)
-    out = {"splits": splits, "paths": paths}
+    out = {"splits": splits, "paths": paths, "healthy_reference": reference}
     try:
         out["train"] = IASDataset(paths, splits["train"], crop=data.crop_train,
                                   snr_db=data.snr_db, noise_seed=seed, **common)
@@ -196,6 +211,14 @@ def _record_spectrum(data) -> dict | None:
         raise ConfigError(f"data.{err}") from None
 
 
+def _healthy_reference(data) -> bool:
+    """``data.healthy_reference`` checked: a bool (absent: false)."""
+    value = data.get("healthy_reference", False)
+    if not isinstance(value, bool):
+        raise ConfigError(f"data.healthy_reference = {value!r}: accepted true or false")
+    return value
+
+
 def build_model(cfg, length: int, length_name: str = "data.length"):
     """The network of ``cfg.model``, checked against the input length.
 
@@ -206,7 +229,8 @@ def build_model(cfg, length: int, length_name: str = "data.length"):
     from models.cnn_diagnoser import extra_input_sizes
 
     net = {**tied_to_length(_container(cfg.model.net), length),
-           **extra_input_sizes(_scalars(cfg.data), _record_spectrum(cfg.data))}
+           **extra_input_sizes(_scalars(cfg.data), _record_spectrum(cfg.data),
+                               True if _healthy_reference(cfg.data) else None)}
     try:
         model = WDCNN(**net)
     except (TypeError, ValueError) as err:
@@ -477,7 +501,9 @@ def _train(cfg, output_dir) -> dict:
                            "order_domain": bool(cfg.data.order_domain),
                            "samples_per_rev": int(cfg.data.samples_per_rev),
                            "scalars": _scalars(cfg.data),
-                           "record_spectrum": _record_spectrum(cfg.data)}}
+                           "record_spectrum": _record_spectrum(cfg.data),
+                           "healthy_reference": None if data["healthy_reference"] is None
+                           else data["healthy_reference"].to_dict()}}
     ckpt_dir = run_dir / "checkpoints"
     metrics = MetricsCSV(run_dir / "metrics.csv", keep_epochs=fitter.epoch)
 

@@ -49,7 +49,11 @@ before steps 4-5: a crop keeps the resolution of the record it came from.
 Why: in the order domain a record of 2.5 to 5 carrier revolutions resolves
 lines 0.4 to 0.2 orders apart, where a crop of two revolutions resolves 0.5,
 and a race waviness's line can stand half an order from the healthy
-gearbox's strongest one (docs/benchmark/README.md).
+gearbox's strongest one (docs/benchmark/README.md). With a
+``healthy_reference`` (:class:`datasets.healthy_reference.HealthyReference`)
+the item's ``record_spectrum`` has a second row: the record's absolute
+spectrum minus the healthy gearbox's at the record's operating condition,
+which keeps the lines' levels that the relative spectrum divides away.
 
 Files are opened lazily: the constructor reads the small per-record arrays
 (labels, operating conditions) once and closes the files; each process
@@ -158,16 +162,12 @@ def check_record_spectrum(spec) -> dict | None:
     return {"nfft": int(nfft), "bins": int(bins), "floor_db": float(floor_db)}
 
 
-def record_log_spectrum(x, nfft: int, bins: int, floor_db: float = -60.0) -> np.ndarray:
-    """The log power spectrum of one whole record, float32 (bins,): ``record_spectrum``.
+def record_power(x, nfft: int, bins: int) -> tuple[np.ndarray, float]:
+    """The periodogram of one whole record: bins 1 to ``bins`` and the power of all but DC.
 
-    The periodogram (:func:`scipy.signal.periodogram`: the mean removed, a Hann
-    window over the record's own length, zero-padded to ``nfft``), bins 1 to
-    ``bins`` (DC left out; bin k at k / nfft of the sampling rate, e.g. order
-    k / 8 at 1024 samples per revolution and nfft = 8192), each in dB re the
-    power of all bins but DC, floored at ``floor_db``, then scaled as
-    :meth:`models.cnn1d.WDCNN.log_spectrum` scales its input: 0 at the floor,
-    1 for a bin holding all the power.
+    :func:`scipy.signal.periodogram` (the mean removed, a Hann window over the
+    record's own length, zero-padded to ``nfft``), in (units of x)^2; bin k
+    at k / nfft of the sampling rate.
 
     Raises
     ------
@@ -183,8 +183,25 @@ def record_log_spectrum(x, nfft: int, bins: int, floor_db: float = -60.0) -> np.
     _, power = scipy.signal.periodogram(x, window="hann", nfft=nfft, detrend="constant",
                                         scaling="spectrum")
     power = power[1:]
-    total = max(float(power.sum()), np.finfo(np.float64).tiny)
-    db = 10.0 * np.log10(np.maximum(power[:bins] / total, 10.0 ** (floor_db / 10.0)))
+    return power[:bins], max(float(power.sum()), np.finfo(np.float64).tiny)
+
+
+def record_log_spectrum(x, nfft: int, bins: int, floor_db: float = -60.0) -> np.ndarray:
+    """The log power spectrum of one whole record, float32 (bins,): ``record_spectrum``.
+
+    :func:`record_power` (DC left out; bin k at k / nfft of the sampling rate,
+    e.g. order k / 8 at 1024 samples per revolution and nfft = 8192), each bin
+    in dB re the power of all bins but DC, floored at ``floor_db``, then
+    scaled as :meth:`models.cnn1d.WDCNN.log_spectrum` scales its input: 0 at
+    the floor, 1 for a bin holding all the power.
+
+    Raises
+    ------
+    ValueError
+        If the record is longer than ``nfft`` samples.
+    """
+    power, total = record_power(x, nfft, bins)
+    db = 10.0 * np.log10(np.maximum(power / total, 10.0 ** (floor_db / 10.0)))
     return ((db - floor_db) / -floor_db).astype(np.float32)
 
 
@@ -281,6 +298,11 @@ class IASDataset(torch.utils.data.Dataset):
         ``nfft``, ``bins``, ``floor_db`` of the whole record's log spectrum
         each item carries (:func:`record_log_spectrum`; see the module
         docstring); ``nfft`` at least the longest selected record's samples.
+    healthy_reference : HealthyReference or dict, optional
+        With ``record_spectrum``: each item's ``record_spectrum`` becomes
+        (2, bins), the relative spectrum and the residual against the healthy
+        gearbox at the record's condition (see the module docstring). Made
+        with the same ``record_spectrum``, ``order_domain``, ``samples_per_rev``.
     return_dict : bool
         Items are dicts (below); when False, ``(signal, kinds)`` tuples.
 
@@ -293,7 +315,7 @@ class IASDataset(torch.utils.data.Dataset):
     speed [rpm] and the load torque [N m]; ``record`` int64, the global
     record id; ``window`` int64, the window's index in its record; with
     ``scalars``, ``scalars`` float32 (len(scalars),); with ``record_spectrum``,
-    ``record_spectrum`` float32 (bins,).
+    ``record_spectrum`` float32 (bins,), or (2, bins) with a ``healthy_reference``.
 
     Raises
     ------
@@ -313,7 +335,7 @@ class IASDataset(torch.utils.data.Dataset):
                  snr_db: float | None = None, noise_seed: int = 0,
                  order_domain: bool = False, samples_per_rev: int = 1024,
                  scalars=(), record_spectrum: dict | None = None,
-                 return_dict: bool = True):
+                 healthy_reference=None, return_dict: bool = True):
         if normalize not in NORMALIZE:
             raise ValueError(f"normalize = {normalize!r}: accepted one of {NORMALIZE}")
         if crop not in CROP:
@@ -330,10 +352,25 @@ class IASDataset(torch.utils.data.Dataset):
             raise ValueError(f"hop = {hop!r} needs window: accepted hop only with a window")
         self.scalars = check_scalars(scalars)
         self.record_spectrum = check_record_spectrum(record_spectrum)
+        self.healthy_reference = None
+        if healthy_reference is not None:
+            from .healthy_reference import HealthyReference
+
+            if self.record_spectrum is None:
+                raise ValueError("healthy_reference needs record_spectrum: accepted a "
+                                 "healthy_reference only with a record_spectrum")
+            self.healthy_reference = HealthyReference.from_dict(healthy_reference)
+            self.healthy_reference.check_matches(self.record_spectrum, order_domain,
+                                                 samples_per_rev)
         self.table: RecordTable = read_table(paths)
         self.paths = self.table.paths
         self.fs = self.table.fs
         self.records = self._check_records(records)
+        if self.healthy_reference is not None and self.records.size:
+            for speed, load in np.unique(np.column_stack(
+                    [self.table.input_speed_rpm[self.records],
+                     self.table.load_torque[self.records]]), axis=0):
+                self.healthy_reference.at(speed, load)  # every condition known, before work
         self.crop, self.normalize = crop, normalize
         self.snr_db = snr_db
         self.noise_seed, self.epoch = int(noise_seed), 0
@@ -516,6 +553,10 @@ class IASDataset(torch.utils.data.Dataset):
             x = x[: self.record_lengths[position]]
         spectrum = record_log_spectrum(x, **self.record_spectrum) if self.record_spectrum \
             else None
+        if self.healthy_reference is not None:
+            residual = self.healthy_reference.residual(x, self.table.input_speed_rpm[record],
+                                                       self.table.load_torque[record])
+            spectrum = np.stack([spectrum, residual])
         start = 0
         if self.length is not None:
             spare = x.size - self.length

@@ -41,6 +41,9 @@ place). Why: the record resolves its lines as finely as its length allows
 (0.2-0.4 orders for the benchmark's records, 0.125-order bins when
 zero-padded to 8192 angle samples), while a training crop of two
 revolutions resolves 0.5 orders; a crop is still what the trunk reads.
+With ``record_spectrum_inputs = 2`` that branch reads two rows per bin: the
+relative spectrum and the residual against the healthy gearbox at the
+record's operating condition (:mod:`datasets.healthy_reference`).
 
 With ``n_scalars > 0`` the network also reads that many numbers per input
 beside the signal (``forward(x, scalars)``: the record's mean speed, the
@@ -126,6 +129,8 @@ class WDCNN(nn.Module):
         none), see ``forward``; at least ``pool ** len(record_spectrum_channels)``.
     record_spectrum_channels : sequence of int, optional
         Output channels of that branch's convolutions (None: ``spectrum_channels``).
+    record_spectrum_inputs : int
+        Rows of that spectrum per input (1 or 2, its input channels), see ``forward``.
     n_scalars : int
         Numbers per input read beside the signal (0: none), see ``forward``.
 
@@ -144,7 +149,8 @@ class WDCNN(nn.Module):
                  spectrum_channels: Sequence[int] = (16, 32, 32),
                  spectrum_segment: int | None = None, spectrum_hop: int | None = None,
                  record_spectrum_bins: int = 0,
-                 record_spectrum_channels: Sequence[int] | None = None, n_scalars: int = 0):
+                 record_spectrum_channels: Sequence[int] | None = None, n_scalars: int = 0,
+                 record_spectrum_inputs: int = 1):
         super().__init__()
         channels = tuple(int(c) for c in channels)
         for name, value in (("in_channels", in_channels), ("first_kernel", first_kernel),
@@ -161,6 +167,9 @@ class WDCNN(nn.Module):
                 or record_spectrum_bins < 0:
             raise ValueError(f"record_spectrum_bins = {record_spectrum_bins!r}: accepted an "
                              "integer >= 0 (0: none)")
+        if record_spectrum_inputs not in (1, 2) or isinstance(record_spectrum_inputs, bool):
+            raise ValueError(f"record_spectrum_inputs = {record_spectrum_inputs!r}: accepted "
+                             "1 (the relative spectrum) or 2 (and the healthy residual)")
         if isinstance(n_scalars, bool) or not isinstance(n_scalars, int) or n_scalars < 0:
             raise ValueError(f"n_scalars = {n_scalars!r}: accepted an integer >= 0 (0: none)")
         if not 0.0 <= float(dropout) < 1.0:
@@ -196,11 +205,12 @@ class WDCNN(nn.Module):
                 self.spectrum_bins)
             width += hidden
         self.record_spectrum_bins = record_spectrum_bins
+        self.record_spectrum_inputs = int(record_spectrum_inputs)
         if record_spectrum_bins:
             channels = spectrum_channels if record_spectrum_channels is None \
                 else record_spectrum_channels
             self.record_spectrum = self._spectrum_branch(
-                1, tuple(int(c) for c in channels), pool, hidden, record_spectrum_bins,
+                self.record_spectrum_inputs, tuple(int(c) for c in channels), pool, hidden, record_spectrum_bins,
                 "record_spectrum")
             width += hidden
         self.n_scalars = n_scalars
@@ -371,16 +381,20 @@ class WDCNN(nn.Module):
             ``n_scalars > 0``.
         record_spectrum : Tensor, optional
             (batch, record_spectrum_bins) the log spectrum of each input's whole
-            record; required exactly when ``record_spectrum_bins > 0``.
+            record, or (batch, record_spectrum_inputs, record_spectrum_bins);
+            required exactly when ``record_spectrum_bins > 0``.
         """
         if x.ndim != 3 or x.shape[1] != self.in_channels:
             raise ValueError(f"input has shape {tuple(x.shape)}: accepted (batch, "
                              f"{self.in_channels}, length)")
         _check_extra("scalars", scalars, x.shape[0], self.n_scalars, "n_scalars",
                      f"{self.n_scalars} scalars per input")
-        bins = self.record_spectrum_bins
-        _check_extra("record_spectrum", record_spectrum, x.shape[0], bins,
-                     "record_spectrum_bins", f"a record spectrum of {bins} bins per input")
+        bins, rows = self.record_spectrum_bins, self.record_spectrum_inputs
+        if bins and rows == 1 and record_spectrum is not None and record_spectrum.ndim == 2:
+            record_spectrum = record_spectrum[:, None, :]
+        _check_extra("record_spectrum", record_spectrum, x.shape[0], (rows, bins),
+                     "record_spectrum_bins", f"a record spectrum of {rows} x {bins} bins "
+                     "per input")
         self.check_length(int(x.shape[-1]), "input length")
         h = self.features(x).mean(dim=-1)
         if self.spectrum_bins:
@@ -390,8 +404,7 @@ class WDCNN(nn.Module):
                                  "(a spectrum_segment would let it take any longer input)")
             h = torch.cat([h, self.spectrum(self.log_spectrum(x))], dim=-1)
         if bins:
-            h = torch.cat([h, self.record_spectrum(record_spectrum[:, None, :].to(h.dtype))],
-                          dim=-1)
+            h = torch.cat([h, self.record_spectrum(record_spectrum.to(h.dtype))], dim=-1)
         if self.n_scalars:
             h = torch.cat([h, self.scalar_norm(scalars.float()).to(h.dtype)], dim=-1)
         h = self.shared(h)
@@ -403,13 +416,14 @@ class WDCNN(nn.Module):
                        if p.requires_grad or not trainable_only))
 
 
-def _check_extra(name: str, value, batch: int, size: int, size_name: str, what: str) -> None:
-    """Raise ValueError unless ``value`` is (batch, size) where size > 0 and None where 0."""
-    if size:
-        if value is None or tuple(value.shape) != (batch, size):
+def _check_extra(name: str, value, batch: int, size, size_name: str, what: str) -> None:
+    """Raise ValueError unless ``value`` is (batch, *size) where size > 0 and None where 0."""
+    shape = (batch, *size) if isinstance(size, tuple) else (batch, size)
+    if shape[-1]:
+        if value is None or tuple(value.shape) != shape:
             got = None if value is None else tuple(value.shape)
             raise ValueError(f"{name} = {got}: this network reads {what}, accepted shape "
-                             f"({batch}, {size})")
+                             f"{shape}")
     elif value is not None:
         raise ValueError(f"{name} of shape {tuple(value.shape)}: this network reads none "
                          f"({size_name} = 0)")

@@ -19,7 +19,9 @@ samples; with ``scalars``, each input also carries its record's
 :func:`~datasets.torch_dataset.record_scalars`, measured on the whole record
 as given (noise included), and with ``record_spectrum`` the
 :func:`~datasets.torch_dataset.record_log_spectrum` of the whole (resampled)
-record. A record's scores are the mean of its windows' scores.
+record, and with a ``healthy_reference`` beside it the record's residual
+against the healthy gearbox at its operating condition
+(:meth:`datasets.healthy_reference.HealthyReference.residual`). A record's scores are the mean of its windows' scores.
 
 The objective (:func:`diagnosis_loss`): binary cross-entropy with logits on
 the presence of each kind (multi-label) plus ``contribution_weight`` times
@@ -594,15 +596,23 @@ def carve_validation(class_id, fraction: float, seed: int = 0):
 
 # -- the diagnoser ------------------------------------------------------------------------
 
-def extra_input_sizes(scalars=(), record_spectrum: dict | None = None) -> dict:
+def extra_input_sizes(scalars=(), record_spectrum: dict | None = None,
+                      healthy_reference=None) -> dict:
     """The WDCNN keyword arguments that follow what it reads beside the signal.
 
     ``n_scalars``: the number of ``scalars``; ``record_spectrum_bins``: the
-    bins of ``record_spectrum`` (0 without one).
+    bins of ``record_spectrum`` (0 without one); with a ``healthy_reference``,
+    ``record_spectrum_inputs = 2``.
     """
     spec = check_record_spectrum(record_spectrum)
-    return {"n_scalars": len(check_scalars(scalars)),
-            "record_spectrum_bins": spec["bins"] if spec else 0}
+    if healthy_reference is not None and spec is None:
+        raise ValueError("healthy_reference needs record_spectrum: accepted a "
+                         "healthy_reference only with a record_spectrum")
+    out = {"n_scalars": len(check_scalars(scalars)),
+           "record_spectrum_bins": spec["bins"] if spec else 0}
+    if healthy_reference is not None:
+        out["record_spectrum_inputs"] = 2
+    return out
 
 
 def _rows(extras: dict, owner: np.ndarray) -> dict:
@@ -645,6 +655,11 @@ class CNNDiagnoser:
     record_spectrum : dict, optional
         ``nfft``, ``bins``, ``floor_db`` of the whole record's log spectrum the
         network reads beside each input (its ``record_spectrum_bins``).
+    healthy_reference : HealthyReference or dict, optional
+        With ``record_spectrum``, the healthy gearbox's spectrum at each
+        operating condition (:class:`datasets.healthy_reference.HealthyReference`
+        or its ``to_dict()``); each record's residual against it is read as a
+        second row of the record spectrum. Needs ``Records.operating``.
     net : dict, optional
         Keyword arguments of :class:`models.cnn1d.WDCNN` (``n_scalars`` and
         ``record_spectrum_bins`` follow ``scalars`` and ``record_spectrum``).
@@ -671,7 +686,7 @@ class CNNDiagnoser:
                  hop: int | None = None, whole: bool = False, normalize: str = "standardize",
                  order_domain: bool = False, samples_per_rev: int = 1024,
                  scalars=(), record_spectrum: dict | None = None,
-                 net: dict | None = None, epochs: int = 30, batch_size: int = 32,
+                 healthy_reference=None, net: dict | None = None, epochs: int = 30, batch_size: int = 32,
                  lr: float = 1e-3, weight_decay: float = 1e-4,
                  contribution_weight: float = 1.0, val_fraction: float = 0.2,
                  patience: int | None = 8, threshold=0.5, seed: int = 0,
@@ -685,6 +700,7 @@ class CNNDiagnoser:
         self.samples_per_rev = samples_per_rev
         self.scalars = scalars
         self.record_spectrum = record_spectrum
+        self.healthy_reference = healthy_reference
         self.net = net
         self.epochs = epochs
         self.batch_size = batch_size
@@ -726,11 +742,32 @@ class CNNDiagnoser:
         if check_scalars(self.scalars):
             out["scalars"] = self.record_scalars(records)
         spec = check_record_spectrum(self.record_spectrum)
+        reference = self._reference()
+        if reference is not None:
+            if records.operating is None:
+                raise ValueError("healthy_reference: the records' operating conditions are "
+                                 "needed (Records.operating is None)")
+            for speed, load in np.unique(records.operating, axis=0):
+                reference.at(speed, load)  # every condition known, before any work
         if spec:
             signals = self._signals(records) if signals is None else signals
-            out["record_spectrum"] = np.stack([record_log_spectrum(x, **spec)
-                                               for x in signals])
+            rows = [record_log_spectrum(x, **spec) for x in signals]
+            if reference is not None:
+                rows = [np.stack([r, reference.residual(x, *condition)])
+                        for r, x, condition in zip(rows, signals, records.operating,
+                                                   strict=True)]
+            out["record_spectrum"] = np.stack(rows)
         return out
+
+    def _reference(self):
+        """The ``healthy_reference`` as a HealthyReference (None without one), checked."""
+        if self.healthy_reference is None:
+            return None
+        from datasets.healthy_reference import HealthyReference
+
+        reference = HealthyReference.from_dict(self.healthy_reference)
+        reference.check_matches(self.record_spectrum, self.order_domain, self.samples_per_rev)
+        return reference
 
     def record_scalars(self, records: Records) -> np.ndarray:
         """The ``scalars`` of each record, (n, len(scalars)) float32 (see the module docstring)."""
@@ -799,7 +836,8 @@ class CNNDiagnoser:
 
     def _net_kwargs(self, input_length: int) -> dict:
         return {**tied_to_length(self.net, input_length),
-                **extra_input_sizes(self.scalars, self.record_spectrum)}
+                **extra_input_sizes(self.scalars, self.record_spectrum,
+                                    self.healthy_reference)}
 
     def _build(self, input_length: int) -> WDCNN:
         net = WDCNN(**self._net_kwargs(input_length))
@@ -952,6 +990,7 @@ class CNNDiagnoser:
 
     def meta(self) -> dict:
         """What :meth:`from_checkpoint` needs besides the weights."""
+        reference = self._reference()
         return {"net": self._net_kwargs(self.input_length_),
                 "input_length": self.input_length_,
                 "fs": self.fs_, "thresholds": [float(t) for t in self.thresholds_],
@@ -960,7 +999,9 @@ class CNNDiagnoser:
                                "normalize": self.normalize, "order_domain": self.order_domain,
                                "samples_per_rev": self.samples_per_rev,
                                "scalars": list(check_scalars(self.scalars)),
-                               "record_spectrum": check_record_spectrum(self.record_spectrum)}}
+                               "record_spectrum": check_record_spectrum(self.record_spectrum),
+                               "healthy_reference": None if reference is None
+                               else reference.to_dict()}}
 
     def save(self, path) -> Path:
         """Save the fitted network with what predicting needs (a checkpoint file)."""
@@ -975,10 +1016,13 @@ class CNNDiagnoser:
         if not meta:
             raise ValueError(f"{path} holds no 'meta' (network and preprocessing settings)")
         out = cls(net=meta["net"], device=device, **meta["preprocess"])
-        sizes = extra_input_sizes(out.scalars, out.record_spectrum)
-        if any(meta["net"].get(k, 0) != v for k, v in sizes.items()):
-            raise ValueError(f"{path}: its network's n_scalars / record_spectrum_bins do not "
-                             "match its preprocessing's scalars / record_spectrum")
+        sizes = extra_input_sizes(out.scalars, out.record_spectrum, out.healthy_reference)
+        if any(meta["net"].get(k, 0) != v for k, v in sizes.items()) \
+                or meta["net"].get("record_spectrum_inputs", 1) \
+                != sizes.get("record_spectrum_inputs", 1):
+            raise ValueError(f"{path}: its network's n_scalars / record_spectrum_bins / "
+                             "record_spectrum_inputs do not match its preprocessing's "
+                             "scalars / record_spectrum / healthy_reference")
         out.device_ = resolve_device(device)
         out.model_ = WDCNN(**meta["net"]).to(out.device_)
         out.model_.load_state_dict(state["model"])

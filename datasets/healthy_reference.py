@@ -1,0 +1,233 @@
+"""The healthy gearbox's spectrum at each operating condition: a baseline to read records against.
+
+Inner-race waviness on a planet bearing sits in the frame where the load zone
+stands still, so it mostly rescales lines the healthy bearing already makes;
+their level also follows the load and the speed. A spectrum relative to the
+record's own power hides that; the record's absolute spectrum against the
+healthy gearbox's at the same condition shows it (``benchmarks/level_probe.py``:
+inner-race waviness AUROC 0.876 -> 0.936 clean, 0.791 -> 0.900 at 0 dB for
+gradient-boosted trees on the benchmark's training split).
+
+:class:`HealthyReference` holds, per operating condition (input speed [rpm],
+load torque [N m]), the absolute log power spectrum of the healthy gearbox,
+prepared as the records are (the same periodogram, the same order-domain
+resampling), and gives a record's :meth:`~HealthyReference.residual`
+against it. :meth:`HealthyReference.of_files` builds one by simulating the
+healthy gearbox of a dataset file's stored config at each condition its
+records hold: no record is read, so no split's labels or signals enter it,
+and a condition no training record has (the operating split's fastest
+speeds) still has its baseline, as a plant measures its healthy machine at
+each condition it runs at. The simulator is deterministic, so this baseline
+equals the file's healthy records at that condition (a test checks it); a
+real machine's baseline would also carry run-to-run scatter, which this
+reference does not.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from .torch_dataset import check_record_spectrum, record_power
+
+MAX_CONDITIONS = 256
+"""Most distinct operating conditions :meth:`HealthyReference.of_files` simulates."""
+
+
+def absolute_log_spectrum(x, nfft: int, bins: int, floor_db: float = -60.0) -> np.ndarray:
+    """A record's log power spectrum in dB re 1 (rad/s)^2, float64 (bins,).
+
+    Bins 1 to ``bins`` of :func:`datasets.torch_dataset.record_power` (the
+    periodogram of ``record_spectrum``), floored at ``floor_db`` below the
+    power of all bins but DC, as the relative spectrum is.
+    """
+    power, total = record_power(x, nfft, bins)
+    return 10.0 * np.log10(np.maximum(power, total * 10.0 ** (floor_db / 10.0)))
+
+
+def prepare_signal(ias, fs: float, order_domain: bool, samples_per_rev: int) -> np.ndarray:
+    """A clean IAS record [rad/s] as the data pipeline prepares it for its spectrum."""
+    if not order_domain:
+        return np.asarray(ias, np.float64)
+    from sim.analysis import angular_resample
+
+    return angular_resample(ias, ias, fs, samples_per_rev)[1]
+
+
+@dataclass(frozen=True)
+class HealthyReference:
+    """The healthy gearbox's absolute log spectrum at each operating condition.
+
+    Parameters
+    ----------
+    conditions : array_like
+        (m, 2) input speed [rpm] and load torque [N m] of each condition.
+    spectra : array_like
+        (m, bins) :func:`absolute_log_spectrum` of the healthy gearbox there [dB].
+    record_spectrum : dict
+        ``nfft``, ``bins``, ``floor_db`` the spectra were made with.
+    order_domain : bool
+        Whether the records were angle-resampled first ...
+    samples_per_rev : int
+        ... to this many samples per carrier revolution.
+    """
+
+    conditions: np.ndarray
+    spectra: np.ndarray
+    record_spectrum: dict
+    order_domain: bool
+    samples_per_rev: int
+
+    def __post_init__(self):
+        spec = check_record_spectrum(self.record_spectrum)
+        if spec is None:
+            raise ValueError("healthy_reference.record_spectrum = None: accepted a dict of "
+                             "nfft, bins, floor_db")
+        conditions = np.asarray(self.conditions, np.float64).reshape(-1, 2)
+        spectra = np.asarray(self.spectra, np.float64)
+        if spectra.shape != (conditions.shape[0], spec["bins"]):
+            raise ValueError(f"healthy_reference.spectra has shape {spectra.shape}: accepted "
+                             f"({conditions.shape[0]}, {spec['bins']}) (conditions, bins)")
+        object.__setattr__(self, "conditions", conditions)
+        object.__setattr__(self, "spectra", spectra)
+        object.__setattr__(self, "record_spectrum", spec)
+        object.__setattr__(self, "order_domain", bool(self.order_domain))
+        object.__setattr__(self, "samples_per_rev", int(self.samples_per_rev))
+
+    @property
+    def span_db(self) -> float:
+        """The residual's scale [dB]: |floor_db|; residuals are clipped to +- this."""
+        return -self.record_spectrum["floor_db"]
+
+    def at(self, input_speed_rpm: float, load_torque: float) -> np.ndarray:
+        """The reference spectrum at one condition [dB], (bins,).
+
+        Raises
+        ------
+        ValueError
+            For a condition the reference does not hold, naming those it does.
+        """
+        hit = np.flatnonzero(np.all(np.isclose(self.conditions,
+                                               [input_speed_rpm, load_torque],
+                                               rtol=1e-9, atol=1e-9), axis=1))
+        if not hit.size:
+            known = ", ".join(f"({s:g} rpm, {t:g} N m)" for s, t in self.conditions[:8])
+            more = f" and {len(self.conditions) - 8} more" if len(self.conditions) > 8 else ""
+            raise ValueError(f"operating condition ({input_speed_rpm:g} rpm, {load_torque:g} "
+                             f"N m): the healthy reference holds none; accepted one of "
+                             f"{known}{more}")
+        return self.spectra[hit[0]]
+
+    def residual(self, x, input_speed_rpm: float, load_torque: float) -> np.ndarray:
+        """A prepared record's spectrum minus the reference at its condition, float32 (bins,).
+
+        :func:`absolute_log_spectrum` of ``x`` (resampled already when
+        ``order_domain``) minus :meth:`at`, in units of :attr:`span_db`,
+        clipped to [-1, 1]: 0 where the record matches the healthy gearbox.
+        """
+        db = absolute_log_spectrum(x, **self.record_spectrum)
+        out = (db - self.at(input_speed_rpm, load_torque)) / self.span_db
+        return np.clip(out, -1.0, 1.0).astype(np.float32)
+
+    def check_matches(self, record_spectrum, order_domain: bool, samples_per_rev: int) -> None:
+        """Raise ValueError unless the reference was made as these inputs are."""
+        spec = check_record_spectrum(record_spectrum)
+        if spec != self.record_spectrum:
+            raise ValueError(f"healthy_reference: made with record_spectrum = "
+                             f"{self.record_spectrum}, the inputs use {spec}; accepted the same")
+        if (bool(order_domain), int(samples_per_rev)) != (self.order_domain,
+                                                          self.samples_per_rev):
+            raise ValueError(f"healthy_reference: made with order_domain = "
+                             f"{self.order_domain}, samples_per_rev = {self.samples_per_rev}; "
+                             f"the inputs use {bool(order_domain)}, {int(samples_per_rev)}")
+
+    def to_dict(self) -> dict:
+        """Plain lists and numbers (a checkpoint's meta); :meth:`from_dict` reads it back."""
+        return {"conditions": self.conditions.tolist(), "spectra": self.spectra.tolist(),
+                "record_spectrum": dict(self.record_spectrum),
+                "order_domain": self.order_domain, "samples_per_rev": self.samples_per_rev}
+
+    @classmethod
+    def from_dict(cls, d) -> HealthyReference:
+        if isinstance(d, cls):
+            return d
+        if not isinstance(d, dict):
+            raise ValueError(f"healthy_reference = {type(d).__name__}: accepted None, a "
+                             "HealthyReference or its to_dict()")
+        return cls(**d)
+
+    @classmethod
+    def simulate(cls, config, conditions, record_spectrum: dict, order_domain: bool,
+                 samples_per_rev: int) -> HealthyReference:
+        """Simulate the healthy gearbox of a :class:`datasets.schema.GenerateConfig` at each
+        of ``conditions`` ((m, 2) [rpm], [N m]) and take its spectrum."""
+        import sim
+
+        from .sampling import RecordSpec
+
+        spec = check_record_spectrum(record_spectrum)
+        conditions = np.asarray(conditions, np.float64).reshape(-1, 2)
+        spectra = []
+        for speed, load in conditions:
+            case = RecordSpec(index=0, operating=sim.Operating(input_speed_rpm=float(speed),
+                                                               load_torque=float(load)),
+                              faults=()).case(config)
+            x = prepare_signal(sim.simulate(case).carrier_ias, case.signal.fs, order_domain,
+                               samples_per_rev)
+            if x.size > spec["nfft"]:
+                raise ValueError(f"record_spectrum.nfft = {spec['nfft']}: the healthy record "
+                                 f"at ({speed:g} rpm, {load:g} N m) spans {x.size} samples; "
+                                 "accepted nfft >= that")
+            spectra.append(absolute_log_spectrum(x, **spec))
+        return cls(conditions, np.reshape(spectra, (len(conditions), spec["bins"])), spec,
+                   order_domain, samples_per_rev)
+
+    @classmethod
+    def of_files(cls, paths, record_spectrum: dict, order_domain: bool,
+                 samples_per_rev: int) -> HealthyReference:
+        """The reference at every operating condition the records of ``paths`` hold.
+
+        Simulated from each file's stored config (module docstring); the
+        files' records give their conditions only.
+
+        Raises
+        ------
+        ValueError
+            For more than :data:`MAX_CONDITIONS` distinct conditions (operating
+            conditions drawn on a grid, ``operating.levels > 0``, keep them few).
+        """
+        import yaml
+
+        from .schema import load_config
+        from .splits import open_file
+
+        parts = []
+        single = isinstance(paths, str) or hasattr(paths, "__fspath__")
+        for path in [Path(p) for p in ([paths] if single else paths)]:
+            with open_file(path) as f:
+                conditions = np.unique(np.column_stack(
+                    [f["operating/input_speed_rpm"][:], f["operating/load_torque"][:]]), axis=0)
+                config = load_config(yaml.safe_load(f.attrs["config"]))
+            if len(conditions) > MAX_CONDITIONS:
+                raise ValueError(f"healthy_reference: {path} holds {len(conditions)} operating "
+                                 f"conditions; accepted at most {MAX_CONDITIONS} (draw them on "
+                                 "a grid: operating.levels > 0)")
+            parts.append(cls.simulate(config, conditions, record_spectrum, order_domain,
+                                      samples_per_rev))
+        if len(parts) == 1:
+            return parts[0]
+        conditions, spectra = [], []
+        for part in parts:
+            for c, s in zip(part.conditions, part.spectra, strict=True):
+                same = [k for k, known in enumerate(conditions) if np.allclose(c, known)]
+                if not same:
+                    conditions.append(c)
+                    spectra.append(s)
+                elif not np.allclose(spectra[same[0]], s, atol=1e-6):
+                    raise ValueError(f"healthy_reference: the files' configs give different "
+                                     f"healthy gearboxes at ({c[0]:g} rpm, {c[1]:g} N m); "
+                                     "accepted files of one gearbox and bearing")
+        return cls(np.asarray(conditions), np.asarray(spectra), parts[0].record_spectrum,
+                   order_domain, samples_per_rev)
