@@ -210,8 +210,8 @@ class WDCNN(nn.Module):
             channels = spectrum_channels if record_spectrum_channels is None \
                 else record_spectrum_channels
             self.record_spectrum = self._spectrum_branch(
-                self.record_spectrum_inputs, tuple(int(c) for c in channels), pool, hidden, record_spectrum_bins,
-                "record_spectrum")
+                self.record_spectrum_inputs, tuple(int(c) for c in channels), pool, hidden,
+                record_spectrum_bins, "record_spectrum")
             width += hidden
         self.n_scalars = n_scalars
         if n_scalars:
@@ -390,11 +390,12 @@ class WDCNN(nn.Module):
         _check_extra("scalars", scalars, x.shape[0], self.n_scalars, "n_scalars",
                      f"{self.n_scalars} scalars per input")
         bins, rows = self.record_spectrum_bins, self.record_spectrum_inputs
-        if bins and rows == 1 and record_spectrum is not None and record_spectrum.ndim == 2:
+        if bins and rows == 1 and record_spectrum is not None \
+                and tuple(record_spectrum.shape) == (x.shape[0], bins):
             record_spectrum = record_spectrum[:, None, :]
         _check_extra("record_spectrum", record_spectrum, x.shape[0], (rows, bins),
-                     "record_spectrum_bins", f"a record spectrum of {rows} x {bins} bins "
-                     "per input")
+                     "record_spectrum_bins", f"a record spectrum of "
+                     f"{f'{rows} rows of ' if rows > 1 else ''}{bins} bins per input")
         self.check_length(int(x.shape[-1]), "input length")
         h = self.features(x).mean(dim=-1)
         if self.spectrum_bins:

@@ -21,7 +21,8 @@ as given (noise included), and with ``record_spectrum`` the
 :func:`~datasets.torch_dataset.record_log_spectrum` of the whole (resampled)
 record, and with a ``healthy_reference`` beside it the record's residual
 against the healthy gearbox at its operating condition
-(:meth:`datasets.healthy_reference.HealthyReference.residual`). A record's scores are the mean of its windows' scores.
+(:meth:`datasets.healthy_reference.HealthyReference.residual`). A record's
+scores are the mean of its windows' scores.
 
 The objective (:func:`diagnosis_loss`): binary cross-entropy with logits on
 the presence of each kind (multi-label) plus ``contribution_weight`` times
@@ -686,7 +687,8 @@ class CNNDiagnoser:
                  hop: int | None = None, whole: bool = False, normalize: str = "standardize",
                  order_domain: bool = False, samples_per_rev: int = 1024,
                  scalars=(), record_spectrum: dict | None = None,
-                 healthy_reference=None, net: dict | None = None, epochs: int = 30, batch_size: int = 32,
+                 healthy_reference=None, net: dict | None = None, epochs: int = 30,
+                 batch_size: int = 32,
                  lr: float = 1e-3, weight_decay: float = 1e-4,
                  contribution_weight: float = 1.0, val_fraction: float = 0.2,
                  patience: int | None = 8, threshold=0.5, seed: int = 0,
@@ -765,6 +767,9 @@ class CNNDiagnoser:
             return None
         from datasets.healthy_reference import HealthyReference
 
+        if check_record_spectrum(self.record_spectrum) is None:
+            raise ValueError("healthy_reference needs record_spectrum: accepted a "
+                             "healthy_reference only with a record_spectrum")
         reference = HealthyReference.from_dict(self.healthy_reference)
         reference.check_matches(self.record_spectrum, self.order_domain, self.samples_per_rev)
         return reference
@@ -863,6 +868,7 @@ class CNNDiagnoser:
             An explicit validation split instead of carving ``val_fraction``.
         """
         kinds, _ = check_labels(records, labels)
+        self._reference()  # a bad reference is refused before any work
         contributions = np.asarray(labels["contributions"], np.float64) \
             if labels.get("contributions") is not None else np.full(kinds.shape, np.nan)
         tune = isinstance(self.threshold, str)

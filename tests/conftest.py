@@ -4,8 +4,10 @@ import importlib.util
 from pathlib import Path
 
 import pytest
+from hydra import compose, initialize_config_dir
 
 ROOT = Path(__file__).resolve().parents[1]
+CONFIG_DIR = ROOT / "configs"
 
 
 def load_benchmark(name: str):
@@ -34,3 +36,21 @@ def torch_one_thread():
     torch.set_num_threads(1)
     yield
     torch.set_num_threads(before)
+
+
+@pytest.fixture(scope="session")
+def single_fault_dataset(tmp_path_factory):
+    """64 two-second records, healthy or one fault of any kind, at 4 conditions."""
+    out = tmp_path_factory.mktemp("models") / "single.h5"
+    with initialize_config_dir(config_dir=str(CONFIG_DIR), version_base="1.3"):
+        cfg = compose(config_name="generate", overrides=[
+            "dataset=small", "dataset.n_records=64", "dataset.seed=3",
+            "dataset.faults.n_faults_weights=[1,3]", "dataset.contributions=false",
+            "signal.duration=2.0", "signal.settle_time=0.3", "operating.levels=2",
+            "dataset.coherence_nperseg=512", "executor=local", "executor.progress=false",
+            f"dataset.output={out}"])
+    from datasets.generate import generate
+    from datasets.schema import load_config
+
+    generate(load_config(cfg))
+    return out

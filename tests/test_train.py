@@ -128,6 +128,9 @@ def test_every_config_the_makefile_names_exists_and_the_benchmarks_compose():
                                                           "model=wdcnn_welch"])
         scalars_operating = compose(config_name="train",
                                     overrides=["data=benchmark_scalars_operating"])
+        reference = compose(config_name="train", overrides=["data=benchmark_reference"])
+        reference_operating = compose(config_name="train",
+                                      overrides=["data=benchmark_reference_operating"])
     assert operating.data.split.by == "operating" and operating.data.order_domain
     assert (operating.data.split.val_above_rpm, operating.data.split.test_above_rpm) == \
         (900.0, 1100.0)
@@ -140,6 +143,10 @@ def test_every_config_the_makefile_names_exists_and_the_benchmarks_compose():
         assert cfg.data.record_spectrum == spectrum.data.record_spectrum
         assert cfg.data.split.by == by and cfg.data.length == 2560
     assert scalars_operating.data.split == operating.data.split
+    # The healthy reference's recipe: the scalars' recipe and the reference, nothing else.
+    for cfg, base in ((reference, scalars), (reference_operating, scalars_operating)):
+        assert cfg.data.healthy_reference and not base.data.healthy_reference
+        assert {**cfg.data, "healthy_reference": False} == {**base.data}
 
 
 def test_a_few_epochs_learn_beat_chance_and_write_every_output(learnable, tmp_path):
@@ -359,6 +366,34 @@ def test_extra_inputs_train_and_the_diagnoser_reads_them_as_train_py_did(learnab
     with pytest.raises(ValueError, match=r"data\.scalars = \['rpm'\]: accepted distinct "
                                          "names of"):
         train.train(compose_train(learnable, "data.scalars=[rpm]"), tmp_path / "bad")
+
+
+def test_a_run_with_the_healthy_reference_carries_it_to_the_diagnoser(single_fault_dataset,
+                                                                     tmp_path):
+    """data.healthy_reference: the reference is simulated at the file's conditions, the
+    network reads two rows of record spectrum, the checkpoint holds the reference, and a
+    diagnoser loaded from it scores the test split as train.py's own test did."""
+    cfg = compose_train(single_fault_dataset, "data.length=4096", "model.net.channels=[8,16]",
+                        "+data.record_spectrum={nfft:16384,bins:128}",
+                        "data.healthy_reference=true", "trainer.max_epochs=1")
+    train.train(cfg, tmp_path)
+    best = tmp_path / "checkpoints" / "best.pt"
+    meta = load_checkpoint(best)["meta"]
+    assert meta["net"]["record_spectrum_inputs"] == 2
+    assert len(meta["preprocess"]["healthy_reference"]["conditions"]) == 4
+    diag = CNNDiagnoser.from_checkpoint(best, device="cpu")
+    saved = np.load(tmp_path / "test_predictions.npz")
+    records = Records.from_arrays(load_arrays(single_fault_dataset), saved["record"])
+    np.testing.assert_allclose(diag.record_outputs(records)[0], saved["scores"], rtol=1e-4,
+                               atol=1e-6)
+    with pytest.raises(train.ConfigError, match="data.healthy_reference = true needs "
+                                                "data.record_spectrum"):
+        train.train(compose_train(single_fault_dataset, "data.healthy_reference=true"),
+                    tmp_path / "bad")
+    with pytest.raises(train.ConfigError, match="data.healthy_reference = 'yes': accepted "
+                                                "true or false"):
+        train.train(compose_train(single_fault_dataset, "data.healthy_reference=yes"),
+                    tmp_path / "bad")
 
 
 def test_bad_input_gets_a_clear_error(learnable, tmp_path, capsys):

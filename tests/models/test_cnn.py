@@ -498,3 +498,56 @@ def test_the_network_reads_a_record_spectrum_beside_the_signal_and_checks_it():
         WDCNN()(x, record_spectrum=spec)
     with pytest.raises(ValueError, match="record_spectrum_bins = 4: accepted at least 8"):
         WDCNN(record_spectrum_bins=4, spectrum_channels=(4, 4, 4))
+
+
+def test_the_network_reads_two_rows_of_record_spectrum_and_checks_them():
+    net = WDCNN(record_spectrum_bins=64, spectrum_channels=(4, 8), record_spectrum_inputs=2)
+    x, spec = torch.randn(3, 1, 1024), torch.rand(3, 2, 64)
+    net.eval()
+    with torch.no_grad():
+        a, _ = net(x, record_spectrum=spec)
+        b, _ = net(x, record_spectrum=spec.flip(1))
+    assert a.shape == (3, 6) and not torch.allclose(a, b)  # the rows are told apart
+    with pytest.raises(ValueError, match=r"record_spectrum = \(3, 64\): this network reads a "
+                                         r"record spectrum of 2 rows of 64 bins per input, "
+                                         r"accepted shape \(3, 2, 64\)"):
+        net(x, record_spectrum=torch.rand(3, 64))
+    with pytest.raises(ValueError, match="record_spectrum_inputs = 3: accepted 1"):
+        WDCNN(record_spectrum_bins=64, record_spectrum_inputs=3)
+
+
+def test_a_diagnoser_reads_the_healthy_residual_as_the_dataset_does_and_reloads(
+        single_fault_dataset, tmp_path):
+    """With a healthy reference the diagnoser's second row is the dataset's residual of the
+    same record; the checkpoint carries the reference, and a record at a condition it does
+    not hold, or without operating conditions, is refused before any work."""
+    from datasets.healthy_reference import HealthyReference
+    from datasets.store import load_arrays
+
+    spec = {"nfft": 16384, "bins": 128, "floor_db": -60.0}
+    reference = HealthyReference.of_files(single_fault_dataset, spec, False, 1024)
+    data = load_arrays(single_fault_dataset)
+    records, labels = Records.from_arrays(data), {"kinds": data["kinds"]}
+    net = {"first_kernel": 32, "first_stride": 16, "channels": (8, 16), "hidden": 16,
+           "spectrum_channels": (4, 8)}
+    diag = CNNDiagnoser(length=4096, record_spectrum=spec, healthy_reference=reference,
+                        epochs=1, batch_size=16, device="cpu", net=net).fit(records, labels)
+    assert diag.model_.record_spectrum_inputs == 2
+    extra = diag.extra_inputs(records.subset([0, 1]))["record_spectrum"]
+    ds = IASDataset(single_fault_dataset, [0, 1], record_spectrum=spec,
+                    healthy_reference=reference)
+    np.testing.assert_allclose(extra, np.stack([ds[i]["record_spectrum"].numpy()
+                                                for i in range(2)]), atol=1e-6)
+    loaded = CNNDiagnoser.from_checkpoint(diag.save(tmp_path / "r.pt"), device="cpu")
+    np.testing.assert_array_equal(loaded._reference().spectra, reference.spectra)
+    np.testing.assert_allclose(loaded.predict(records).scores, diag.predict(records).scores,
+                               rtol=1e-6)
+    with pytest.raises(ValueError, match=r"healthy_reference: the records' operating "
+                                         r"conditions are needed"):
+        loaded.predict(Records(records.signals, records.fs))
+    moved = Records(records.signals[:2], records.fs, operating=[[700.0, 20.0]] * 2)
+    with pytest.raises(ValueError, match=r"\(700 rpm, 20 N m\): the healthy reference holds "
+                                         "none"):
+        loaded.predict(moved)
+    with pytest.raises(ValueError, match="healthy_reference needs record_spectrum"):
+        CNNDiagnoser(healthy_reference=reference, epochs=1, device="cpu").fit(records, labels)
