@@ -386,6 +386,25 @@ def test_a_run_with_the_healthy_reference_carries_it_to_the_diagnoser(single_fau
     records = Records.from_arrays(load_arrays(single_fault_dataset), saved["record"])
     np.testing.assert_allclose(diag.record_outputs(records)[0], saved["scores"], rtol=1e-4,
                                atol=1e-6)
+    # benchmarks/reference_mismatch.py: factor 1 rebuilds the checkpoint's own reference and
+    # scores as misses.py does; another load gives another reference.
+    mismatch, misses = load_benchmark("reference_mismatch"), load_benchmark("misses")
+    own = diag._reference()
+    same = mismatch.mismatched_reference(single_fault_dataset, own)
+    np.testing.assert_array_equal(same.spectra, own.spectra)
+    heavier = mismatch.mismatched_reference(single_fault_dataset, own, load_factor=1.3)
+    assert np.abs(heavier.spectra - own.spectra).max() > 0.1  # dB
+    common = ["--data", str(single_fault_dataset), "--checkpoint", str(best), "--snr", "inf"]
+    assert mismatch.main([*common, "--load-factor", "1", "1.3", "--speed-factor", "1.02",
+                          "--out", str(tmp_path / "mismatch.json")]) == 0
+    assert misses.main([*common, "--out", str(tmp_path / "misses.json")]) == 0
+    variants = json.loads((tmp_path / "mismatch.json").read_text())["variants"]
+    assert [(v["changed"], v["factor"]) for v in variants] == [("load", 1.0), ("load", 1.3),
+                                                               ("speed", 1.02)]
+    plain = json.loads((tmp_path / "misses.json").read_text())["by_snr_db"]["inf"]
+    assert variants[0]["by_snr_db"]["inf"]["exact_match"] == pytest.approx(plain["exact_match"])
+    with pytest.raises(SystemExit):
+        mismatch.main([*common, "--load-factor", "3"])
     with pytest.raises(train.ConfigError, match="data.healthy_reference = true needs "
                                                 "data.record_spectrum"):
         train.train(compose_train(single_fault_dataset, "data.healthy_reference=true"),
