@@ -23,10 +23,10 @@ demo: env  ## the whole job on a small default: dataset, training, benchmark
 	$(BIN)/python -m datasets.generate dataset=small dataset.name=demo dataset.n_records=240 \
 		operating=range_benchmark dataset.overwrite=true executor.progress=false \
 		hydra.run.dir=outputs/demo/generate
-	$(BIN)/python train.py data=benchmark_scalars data.paths=[data/demo.h5] data.batch_size=16 \
+	$(BIN)/python train.py data=benchmark_reference data.paths=[data/demo.h5] data.batch_size=16 \
 		model=wdcnn_welch trainer.max_epochs=60 trainer.progress=false \
 		hydra.run.dir=outputs/demo/train
-	$(BIN)/python train.py data=benchmark_scalars_operating data.paths=[data/demo.h5] \
+	$(BIN)/python train.py data=benchmark_reference_operating data.paths=[data/demo.h5] \
 		data.batch_size=16 model=wdcnn_welch trainer.max_epochs=60 trainer.progress=false \
 		hydra.run.dir=outputs/demo/train_operating
 	$(BIN)/python benchmarks/diagnosis.py --data data/demo.h5 --out outputs/demo/benchmark \
@@ -50,9 +50,9 @@ bench: env  ## speed benchmarks (figures go to the README)
 bench-diagnosis: env  ## the CNN against the baselines on 10,000 records (~3 h on 2 cores)
 	$(BIN)/python -m datasets.generate dataset=benchmark operating=range_benchmark \
 		executor.progress=false hydra.run.dir=outputs/benchmark/generate
-	$(BIN)/python train.py data=benchmark_scalars model=wdcnn_welch model.tune_thresholds=true \
+	$(BIN)/python train.py data=benchmark_reference model=wdcnn_welch model.tune_thresholds=true \
 		trainer=benchmark trainer.progress=false hydra.run.dir=outputs/benchmark/train
-	$(BIN)/python train.py data=benchmark_scalars_operating model=wdcnn_welch \
+	$(BIN)/python train.py data=benchmark_reference_operating model=wdcnn_welch \
 		model.tune_thresholds=true trainer=benchmark trainer.progress=false \
 		hydra.run.dir=outputs/benchmark/train_operating
 	$(BIN)/python benchmarks/diagnosis.py --data data/benchmark.h5 --out outputs/benchmark/diagnosis \

@@ -116,7 +116,7 @@ def test_every_config_the_makefile_names_exists_and_the_benchmarks_compose():
     makefile = (REPO / "Makefile").read_text()
     named = set(re.findall(r"\b(data|model|trainer|optimizer|dataset|operating|executor)="
                            r"([A-Za-z_0-9]+)", makefile))
-    assert {("data", "benchmark_scalars"), ("data", "benchmark_scalars_operating")} <= named
+    assert {("data", "benchmark_reference"), ("data", "benchmark_reference_operating")} <= named
     missing = [f"{g}={n}" for g, n in sorted(named)
                if not (REPO / "configs" / g / f"{n}.yaml").is_file()]
     assert not missing, missing
@@ -137,13 +137,13 @@ def test_every_config_the_makefile_names_exists_and_the_benchmarks_compose():
     assert spectrum.data.length == 2560 and spectrum.data.record_spectrum.nfft == 8192
     model, _ = train.build_model(spectrum, spectrum.data.length)
     assert model.record_spectrum_bins == 512 and model.spectrum_bins == 512
-    # The recipe of make bench-diagnosis: the spectrum's, with the scalars, on either split.
+    # The scalars' recipe: the spectrum's, with the scalars, on either split.
     for cfg, by in ((scalars, "record"), (scalars_operating, "operating")):
         assert list(cfg.data.scalars) == ["mean_speed", "log_rms", "load_torque"]
         assert cfg.data.record_spectrum == spectrum.data.record_spectrum
         assert cfg.data.split.by == by and cfg.data.length == 2560
     assert scalars_operating.data.split == operating.data.split
-    # The healthy reference's recipe: the scalars' recipe and the reference, nothing else.
+    # make bench-diagnosis's recipe: the scalars' and the healthy reference, nothing else.
     for cfg, base in ((reference, scalars), (reference_operating, scalars_operating)):
         assert cfg.data.healthy_reference and not base.data.healthy_reference
         assert {**cfg.data, "healthy_reference": False} == {**base.data}
