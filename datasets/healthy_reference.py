@@ -134,6 +134,9 @@ class HealthyReference:
     def check_matches(self, record_spectrum, order_domain: bool, samples_per_rev: int) -> None:
         """Raise ValueError unless the reference was made as these inputs are."""
         spec = check_record_spectrum(record_spectrum)
+        if spec is None:
+            raise ValueError("healthy_reference needs record_spectrum: accepted a "
+                             "healthy_reference only with a record_spectrum")
         if spec != self.record_spectrum:
             raise ValueError(f"healthy_reference: made with record_spectrum = "
                              f"{self.record_spectrum}, the inputs use {spec}; accepted the same")

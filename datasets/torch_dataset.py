@@ -356,9 +356,6 @@ class IASDataset(torch.utils.data.Dataset):
         if healthy_reference is not None:
             from .healthy_reference import HealthyReference
 
-            if self.record_spectrum is None:
-                raise ValueError("healthy_reference needs record_spectrum: accepted a "
-                                 "healthy_reference only with a record_spectrum")
             self.healthy_reference = HealthyReference.from_dict(healthy_reference)
             self.healthy_reference.check_matches(self.record_spectrum, order_domain,
                                                  samples_per_rev)

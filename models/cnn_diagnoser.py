@@ -767,9 +767,6 @@ class CNNDiagnoser:
             return None
         from datasets.healthy_reference import HealthyReference
 
-        if check_record_spectrum(self.record_spectrum) is None:
-            raise ValueError("healthy_reference needs record_spectrum: accepted a "
-                             "healthy_reference only with a record_spectrum")
         reference = HealthyReference.from_dict(self.healthy_reference)
         reference.check_matches(self.record_spectrum, self.order_domain, self.samples_per_rev)
         return reference
