@@ -97,39 +97,68 @@ def report(result: dict, snr_db: float) -> str:
     return "\n".join(lines)
 
 
-def main(argv=None) -> int:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+def checkpoint_parser(description: str, checkpoint_help: str = "a train.py run's best.pt"
+                      ) -> argparse.ArgumentParser:
+    """The arguments of a script that scores a checkpoint on its run's split at SNRs."""
+    parser = argparse.ArgumentParser(description=description)
     parser.add_argument("--data", required=True, help="the dataset the checkpoint's run read")
-    parser.add_argument("--checkpoint", required=True, help="a train.py run's best.pt")
+    parser.add_argument("--checkpoint", required=True, help=checkpoint_help)
     parser.add_argument("--split", choices=("val", "test"), default="val")
     parser.add_argument("--snr", type=float, nargs="+", default=[math.inf, 0.0])
     parser.add_argument("--seed", type=int, default=0, help="noise seed, as diagnosis.py's")
     parser.add_argument("--out", type=Path, help="a JSON file for the figures")
+    return parser
+
+
+def parse_checkpoint_arguments(parser: argparse.ArgumentParser, argv=None):
+    """``parser``'s arguments, the files checked before any work."""
     args = parser.parse_args(argv)
     for name in ("data", "checkpoint"):
         if not Path(getattr(args, name)).is_file():
             parser.error(f"--{name} {getattr(args, name)}: no such file")
+    return args
 
+
+def split_reader(args):
+    """The checkpoint's diagnoser, reading whole records as diagnosis.py --cnn-whole does,
+    its run's ``--split`` rows and those records' arrays."""
     from datasets.store import load_arrays
-    from models.base import Records
     from models.cnn_diagnoser import CNNDiagnoser
 
+    cnn = CNNDiagnoser.from_checkpoint(args.checkpoint)
+    if cnn.model_.fixed_length is None:
+        cnn.length, cnn.window, cnn.whole = None, None, True
     rows = checkpoint_splits(args.checkpoint, args.data)[args.split]
-    data = load_arrays(args.data, rows)
+    return cnn, rows, load_arrays(args.data, rows)
+
+
+def snr_key(snr_db: float) -> str:
+    """How the JSON names an SNR: ``inf`` or the number."""
+    return "inf" if math.isinf(snr_db) else f"{snr_db:g}"
+
+
+def write_json(path: Path | None, payload: dict) -> None:
+    """Write the figures to ``--out``, if given."""
+    if path:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        path.write_text(json.dumps(payload, indent=1))
+
+
+def main(argv=None) -> int:
+    args = parse_checkpoint_arguments(checkpoint_parser(__doc__.splitlines()[0]), argv)
+
+    from models.base import Records
+
+    cnn, rows, data = split_reader(args)
     with h5py.File(args.data, "r") as f:
         order, amplitude = (f[f"labels/{name}"][:][rows] for name in ("order", "amplitude"))
-    cnn = CNNDiagnoser.from_checkpoint(args.checkpoint)
-    if cnn.model_.fixed_length is None:  # reads each whole record, as diagnosis.py --cnn-whole
-        cnn.length, cnn.window, cnn.whole = None, None, True
     results = {}
     for snr in args.snr:
         records = noisy(Records.from_arrays(data), snr, args.seed + 1, rows)
         result = misses(data["kinds"], cnn.predict(records).kinds, order, amplitude)
-        results["inf" if math.isinf(snr) else f"{snr:g}"] = result
+        results[snr_key(snr)] = result
         print(report(result, snr), flush=True)
-    if args.out:
-        args.out.parent.mkdir(parents=True, exist_ok=True)
-        args.out.write_text(json.dumps({"split": args.split, "by_snr_db": results}, indent=1))
+    write_json(args.out, {"split": args.split, "by_snr_db": results})
     return 0
 
 

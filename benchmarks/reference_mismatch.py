@@ -21,8 +21,6 @@ checkpoint's own reference. ``--out`` writes the figures as JSON.
 
 from __future__ import annotations
 
-import argparse
-import json
 import math
 import sys
 from pathlib import Path
@@ -32,7 +30,14 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
-from diagnosis import checkpoint_splits, noisy  # noqa: E402
+from diagnosis import noisy  # noqa: E402
+from misses import (  # noqa: E402
+    checkpoint_parser,
+    parse_checkpoint_arguments,
+    snr_key,
+    split_reader,
+    write_json,
+)
 
 INNER_WAVINESS = 0
 """Column of distributed_inner in sim.FAULT_KINDS."""
@@ -74,39 +79,24 @@ def _factor(name: str, value: float) -> float:
 
 
 def main(argv=None) -> int:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--data", required=True, help="the dataset the checkpoint's run read")
-    parser.add_argument("--checkpoint", required=True,
-                        help="a train.py run's best.pt, trained with data.healthy_reference")
-    parser.add_argument("--split", choices=("val", "test"), default="val")
+    parser = checkpoint_parser(__doc__.splitlines()[0], "a train.py run's best.pt, trained "
+                               "with data.healthy_reference")
     parser.add_argument("--load-factor", type=float, nargs="+", default=[1.0, 0.95, 1.05])
     parser.add_argument("--speed-factor", type=float, nargs="+", default=[0.98, 1.02])
-    parser.add_argument("--snr", type=float, nargs="+", default=[math.inf, 0.0])
-    parser.add_argument("--seed", type=int, default=0, help="noise seed, as diagnosis.py's")
-    parser.add_argument("--out", type=Path, help="a JSON file for the figures")
-    args = parser.parse_args(argv)
-    for name in ("data", "checkpoint"):
-        if not Path(getattr(args, name)).is_file():
-            parser.error(f"--{name} {getattr(args, name)}: no such file")
+    args = parse_checkpoint_arguments(parser, argv)
     try:
         variants = [("load", _factor("load-factor", f)) for f in args.load_factor] + \
             [("speed", _factor("speed-factor", f)) for f in args.speed_factor]
     except ValueError as err:
         parser.error(str(err))
 
-    from datasets.store import load_arrays
     from models.base import Records
-    from models.cnn_diagnoser import CNNDiagnoser
 
-    cnn = CNNDiagnoser.from_checkpoint(args.checkpoint)
+    cnn, rows, data = split_reader(args)
     if cnn.healthy_reference is None:
         parser.error(f"--checkpoint {args.checkpoint}: its network reads no healthy "
                      "reference (train with data.healthy_reference=true)")
     own = cnn._reference()
-    if cnn.model_.fixed_length is None:  # reads each whole record, as diagnosis.py --cnn-whole
-        cnn.length, cnn.window, cnn.whole = None, None, True
-    rows = checkpoint_splits(args.checkpoint, args.data)[args.split]
-    data = load_arrays(args.data, rows)
     kinds = np.asarray(data["kinds"]) > 0.5
     inputs = {snr: noisy(Records.from_arrays(data), snr, args.seed + 1, rows)
               for snr in args.snr}
@@ -114,19 +104,15 @@ def main(argv=None) -> int:
     for which, factor in variants:
         cnn.healthy_reference = mismatched_reference(
             args.data, own, **{f"{which}_factor": factor})
-        row = {"changed": which, "factor": factor, "by_snr_db": {}}
-        for snr, records in inputs.items():
-            row["by_snr_db"]["inf" if math.isinf(snr) else f"{snr:g}"] = \
-                scores(cnn, records, kinds)
+        row = {"changed": which, "factor": factor,
+               "by_snr_db": {snr_key(snr): scores(cnn, records, kinds)
+                             for snr, records in inputs.items()}}
         results.append(row)
         cells = "  ".join(f"{k} dB: exact {v['exact_match']:.3f}, inner-race waviness AUROC "
                           f"{v['inner_waviness_auroc']:.3f}" for k, v in row["by_snr_db"].items())
         print(f"{which} x {factor:g}: {cells}", flush=True)
-    if args.out:
-        args.out.parent.mkdir(parents=True, exist_ok=True)
-        args.out.write_text(json.dumps({"split": args.split, "variants": results}, indent=1))
+    write_json(args.out, {"split": args.split, "variants": results})
     return 0
-
 
 if __name__ == "__main__":
     sys.exit(main())
