@@ -142,16 +142,15 @@ def build_data(cfg) -> dict:
                 f"data.split: the {name} split is empty (by={split.by}, fractions="
                 f"{list(split.fractions)}, {sum(s.size for s in splits.values())} records): "
                 "training needs all three (checkpoints are chosen on val, scores on test)")
-    reference = None
+    reference, spectrum = None, _record_spectrum(data)
     if _healthy_reference(data):
         from datasets.healthy_reference import HealthyReference
 
-        if _record_spectrum(data) is None:
+        if spectrum is None:
             raise ConfigError("data.healthy_reference = true needs data.record_spectrum: "
                               "accepted true only with a record spectrum")
         try:
-            reference = HealthyReference.of_files(paths, _record_spectrum(data),
-                                                  bool(data.order_domain),
+            reference = HealthyReference.of_files(paths, spectrum, bool(data.order_domain),
                                                   int(data.samples_per_rev))
         except ValueError as err:
             raise ConfigError(f"data.{err}") from None
@@ -160,7 +159,7 @@ def build_data(cfg) -> dict:
     common = dict(length=data.length, window=data.window, hop=data.hop,
                   normalize=str(data.normalize), order_domain=bool(data.order_domain),
                   samples_per_rev=int(data.samples_per_rev), scalars=_scalars(data),
-                  record_spectrum=_record_spectrum(data), healthy_reference=reference)
+                  record_spectrum=spectrum, healthy_reference=reference)
     seed = int(data.noise_seed)
     out = {"splits": splits, "paths": paths, "healthy_reference": reference}
     try:
@@ -230,7 +229,7 @@ def build_model(cfg, length: int, length_name: str = "data.length"):
 
     net = {**tied_to_length(_container(cfg.model.net), length),
            **extra_input_sizes(_scalars(cfg.data), _record_spectrum(cfg.data),
-                               True if _healthy_reference(cfg.data) else None)}
+                               _healthy_reference(cfg.data))}
     try:
         model = WDCNN(**net)
     except (TypeError, ValueError) as err:

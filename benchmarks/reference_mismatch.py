@@ -47,14 +47,9 @@ def mismatched_reference(path, reference, load_factor: float = 1.0,
                          speed_factor: float = 1.0):
     """``reference`` with each condition's spectrum simulated at load x ``load_factor`` and
     input speed x ``speed_factor`` (the data file's config), keyed by the nominal condition."""
-    import yaml
+    from datasets.healthy_reference import HealthyReference, stored_config
 
-    from datasets.healthy_reference import HealthyReference
-    from datasets.schema import load_config
-    from datasets.splits import open_file
-
-    with open_file(Path(path)) as f:
-        config = load_config(yaml.safe_load(f.attrs["config"]))
+    config = stored_config(path)
     moved = reference.conditions * [speed_factor, load_factor]
     made = HealthyReference.simulate(config, moved, reference.record_spectrum,
                                      reference.order_domain, reference.samples_per_rev)
@@ -96,7 +91,7 @@ def main(argv=None) -> int:
     if cnn.healthy_reference is None:
         parser.error(f"--checkpoint {args.checkpoint}: its network reads no healthy "
                      "reference (train with data.healthy_reference=true)")
-    own = cnn._reference()
+    own = cnn.reference()
     kinds = np.asarray(data["kinds"]) > 0.5
     inputs = {snr: noisy(Records.from_arrays(data), snr, args.seed + 1, rows)
               for snr in args.snr}

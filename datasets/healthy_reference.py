@@ -30,7 +30,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .torch_dataset import check_record_spectrum, record_power
+from .torch_dataset import check_record_spectrum, record_power, relative_log_spectrum
 
 MAX_CONDITIONS = 256
 """Most distinct operating conditions :meth:`HealthyReference.of_files` simulates."""
@@ -43,8 +43,22 @@ def absolute_log_spectrum(x, nfft: int, bins: int, floor_db: float = -60.0) -> n
     periodogram of ``record_spectrum``), floored at ``floor_db`` below the
     power of all bins but DC, as the relative spectrum is.
     """
-    power, total = record_power(x, nfft, bins)
+    return _absolute_db(*record_power(x, nfft, bins), floor_db)
+
+
+def _absolute_db(power, total: float, floor_db: float) -> np.ndarray:
     return 10.0 * np.log10(np.maximum(power, total * 10.0 ** (floor_db / 10.0)))
+
+
+def stored_config(path):
+    """The :class:`datasets.schema.GenerateConfig` a dataset file was made with."""
+    import yaml
+
+    from .schema import load_config
+    from .splits import open_file
+
+    with open_file(Path(path)) as f:
+        return load_config(yaml.safe_load(f.attrs["config"]))
 
 
 def prepare_signal(ias, fs: float, order_domain: bool, samples_per_rev: int) -> np.ndarray:
@@ -127,7 +141,22 @@ class HealthyReference:
         ``order_domain``) minus :meth:`at`, in units of :attr:`span_db`,
         clipped to [-1, 1]: 0 where the record matches the healthy gearbox.
         """
-        db = absolute_log_spectrum(x, **self.record_spectrum)
+        return self._scaled(absolute_log_spectrum(x, **self.record_spectrum),
+                            input_speed_rpm, load_torque)
+
+    def rows(self, x, input_speed_rpm: float, load_torque: float) -> np.ndarray:
+        """The record spectrum a network reads with this reference, float32 (2, bins).
+
+        :func:`datasets.torch_dataset.record_log_spectrum` of ``x`` and its
+        :meth:`residual`, from one periodogram.
+        """
+        spec = self.record_spectrum
+        power, total = record_power(x, spec["nfft"], spec["bins"])
+        residual = self._scaled(_absolute_db(power, total, spec["floor_db"]), input_speed_rpm,
+                                load_torque)
+        return np.stack([relative_log_spectrum(power, total, spec["floor_db"]), residual])
+
+    def _scaled(self, db, input_speed_rpm: float, load_torque: float) -> np.ndarray:
         out = (db - self.at(input_speed_rpm, load_torque)) / self.span_db
         return np.clip(out, -1.0, 1.0).astype(np.float32)
 
@@ -201,9 +230,6 @@ class HealthyReference:
             For more than :data:`MAX_CONDITIONS` distinct conditions (operating
             conditions drawn on a grid, ``operating.levels > 0``, keep them few).
         """
-        import yaml
-
-        from .schema import load_config
         from .splits import open_file
 
         parts = []
@@ -212,7 +238,7 @@ class HealthyReference:
             with open_file(path) as f:
                 conditions = np.unique(np.column_stack(
                     [f["operating/input_speed_rpm"][:], f["operating/load_torque"][:]]), axis=0)
-                config = load_config(yaml.safe_load(f.attrs["config"]))
+            config = stored_config(path)
             if len(conditions) > MAX_CONDITIONS:
                 raise ValueError(f"healthy_reference: {path} holds {len(conditions)} operating "
                                  f"conditions; accepted at most {MAX_CONDITIONS} (draw them on "

@@ -200,7 +200,11 @@ def record_log_spectrum(x, nfft: int, bins: int, floor_db: float = -60.0) -> np.
     ValueError
         If the record is longer than ``nfft`` samples.
     """
-    power, total = record_power(x, nfft, bins)
+    return relative_log_spectrum(*record_power(x, nfft, bins), floor_db)
+
+
+def relative_log_spectrum(power, total: float, floor_db: float = -60.0) -> np.ndarray:
+    """:func:`record_log_spectrum` of a :func:`record_power` result (``power``, ``total``)."""
     db = 10.0 * np.log10(np.maximum(power / total, 10.0 ** (floor_db / 10.0)))
     return ((db - floor_db) / -floor_db).astype(np.float32)
 
@@ -548,12 +552,12 @@ class IASDataset(torch.utils.data.Dataset):
 
             _, x = angular_resample(x, clean, self.fs, self.samples_per_rev)
             x = x[: self.record_lengths[position]]
-        spectrum = record_log_spectrum(x, **self.record_spectrum) if self.record_spectrum \
-            else None
+        spectrum = None
         if self.healthy_reference is not None:
-            residual = self.healthy_reference.residual(x, self.table.input_speed_rpm[record],
-                                                       self.table.load_torque[record])
-            spectrum = np.stack([spectrum, residual])
+            spectrum = self.healthy_reference.rows(x, self.table.input_speed_rpm[record],
+                                                   self.table.load_torque[record])
+        elif self.record_spectrum:
+            spectrum = record_log_spectrum(x, **self.record_spectrum)
         start = 0
         if self.length is not None:
             spare = x.size - self.length

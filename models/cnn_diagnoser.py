@@ -597,23 +597,25 @@ def carve_validation(class_id, fraction: float, seed: int = 0):
 
 # -- the diagnoser ------------------------------------------------------------------------
 
+EXTRA_INPUT_DEFAULTS = {"n_scalars": 0, "record_spectrum_bins": 0, "record_spectrum_inputs": 1}
+"""WDCNN's defaults of the sizes :func:`extra_input_sizes` sets (what older checkpoints imply)."""
+
+
 def extra_input_sizes(scalars=(), record_spectrum: dict | None = None,
-                      healthy_reference=None) -> dict:
+                      healthy_reference: bool = False) -> dict:
     """The WDCNN keyword arguments that follow what it reads beside the signal.
 
     ``n_scalars``: the number of ``scalars``; ``record_spectrum_bins``: the
-    bins of ``record_spectrum`` (0 without one); with a ``healthy_reference``,
-    ``record_spectrum_inputs = 2``.
+    bins of ``record_spectrum`` (0 without one); ``record_spectrum_inputs``:
+    2 with a ``healthy_reference`` (which needs ``record_spectrum``), else 1.
     """
     spec = check_record_spectrum(record_spectrum)
-    if healthy_reference is not None and spec is None:
+    if healthy_reference and spec is None:
         raise ValueError("healthy_reference needs record_spectrum: accepted a "
                          "healthy_reference only with a record_spectrum")
-    out = {"n_scalars": len(check_scalars(scalars)),
-           "record_spectrum_bins": spec["bins"] if spec else 0}
-    if healthy_reference is not None:
-        out["record_spectrum_inputs"] = 2
-    return out
+    return {"n_scalars": len(check_scalars(scalars)),
+            "record_spectrum_bins": spec["bins"] if spec else 0,
+            "record_spectrum_inputs": 2 if healthy_reference else 1}
 
 
 def _rows(extras: dict, owner: np.ndarray) -> dict:
@@ -744,7 +746,7 @@ class CNNDiagnoser:
         if check_scalars(self.scalars):
             out["scalars"] = self.record_scalars(records)
         spec = check_record_spectrum(self.record_spectrum)
-        reference = self._reference()
+        reference = self.reference()
         if reference is not None:
             if records.operating is None:
                 raise ValueError("healthy_reference: the records' operating conditions are "
@@ -753,16 +755,15 @@ class CNNDiagnoser:
                 reference.at(speed, load)  # every condition known, before any work
         if spec:
             signals = self._signals(records) if signals is None else signals
-            rows = [record_log_spectrum(x, **spec) for x in signals]
-            if reference is not None:
-                rows = [np.stack([r, reference.residual(x, *condition)])
-                        for r, x, condition in zip(rows, signals, records.operating,
-                                                   strict=True)]
-            out["record_spectrum"] = np.stack(rows)
+            out["record_spectrum"] = np.stack(
+                [record_log_spectrum(x, **spec) for x in signals] if reference is None
+                else [reference.rows(x, *condition)
+                      for x, condition in zip(signals, records.operating, strict=True)])
         return out
 
-    def _reference(self):
-        """The ``healthy_reference`` as a HealthyReference (None without one), checked."""
+    def reference(self):
+        """The ``healthy_reference`` as a HealthyReference (None without one), checked
+        against the preprocessing."""
         if self.healthy_reference is None:
             return None
         from datasets.healthy_reference import HealthyReference
@@ -839,7 +840,7 @@ class CNNDiagnoser:
     def _net_kwargs(self, input_length: int) -> dict:
         return {**tied_to_length(self.net, input_length),
                 **extra_input_sizes(self.scalars, self.record_spectrum,
-                                    self.healthy_reference)}
+                                    self.healthy_reference is not None)}
 
     def _build(self, input_length: int) -> WDCNN:
         net = WDCNN(**self._net_kwargs(input_length))
@@ -865,7 +866,7 @@ class CNNDiagnoser:
             An explicit validation split instead of carving ``val_fraction``.
         """
         kinds, _ = check_labels(records, labels)
-        self._reference()  # a bad reference is refused before any work
+        self.reference()  # a bad reference is refused before any work
         contributions = np.asarray(labels["contributions"], np.float64) \
             if labels.get("contributions") is not None else np.full(kinds.shape, np.nan)
         tune = isinstance(self.threshold, str)
@@ -993,7 +994,7 @@ class CNNDiagnoser:
 
     def meta(self) -> dict:
         """What :meth:`from_checkpoint` needs besides the weights."""
-        reference = self._reference()
+        reference = self.reference()
         return {"net": self._net_kwargs(self.input_length_),
                 "input_length": self.input_length_,
                 "fs": self.fs_, "thresholds": [float(t) for t in self.thresholds_],
@@ -1019,10 +1020,9 @@ class CNNDiagnoser:
         if not meta:
             raise ValueError(f"{path} holds no 'meta' (network and preprocessing settings)")
         out = cls(net=meta["net"], device=device, **meta["preprocess"])
-        sizes = extra_input_sizes(out.scalars, out.record_spectrum, out.healthy_reference)
-        if any(meta["net"].get(k, 0) != v for k, v in sizes.items()) \
-                or meta["net"].get("record_spectrum_inputs", 1) \
-                != sizes.get("record_spectrum_inputs", 1):
+        sizes = extra_input_sizes(out.scalars, out.record_spectrum,
+                                  out.healthy_reference is not None)
+        if any(meta["net"].get(k, EXTRA_INPUT_DEFAULTS[k]) != v for k, v in sizes.items()):
             raise ValueError(f"{path}: its network's n_scalars / record_spectrum_bins / "
                              "record_spectrum_inputs do not match its preprocessing's "
                              "scalars / record_spectrum / healthy_reference")

@@ -389,7 +389,7 @@ def test_a_run_with_the_healthy_reference_carries_it_to_the_diagnoser(single_fau
     # benchmarks/reference_mismatch.py: factor 1 rebuilds the checkpoint's own reference and
     # scores as misses.py does; another load gives another reference.
     mismatch, misses = load_benchmark("reference_mismatch"), load_benchmark("misses")
-    own = diag._reference()
+    own = diag.reference()
     same = mismatch.mismatched_reference(single_fault_dataset, own)
     np.testing.assert_array_equal(same.spectra, own.spectra)
     heavier = mismatch.mismatched_reference(single_fault_dataset, own, load_factor=1.3)

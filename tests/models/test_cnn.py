@@ -539,7 +539,7 @@ def test_a_diagnoser_reads_the_healthy_residual_as_the_dataset_does_and_reloads(
     np.testing.assert_allclose(extra, np.stack([ds[i]["record_spectrum"].numpy()
                                                 for i in range(2)]), atol=1e-6)
     loaded = CNNDiagnoser.from_checkpoint(diag.save(tmp_path / "r.pt"), device="cpu")
-    np.testing.assert_array_equal(loaded._reference().spectra, reference.spectra)
+    np.testing.assert_array_equal(loaded.reference().spectra, reference.spectra)
     np.testing.assert_allclose(loaded.predict(records).scores, diag.predict(records).scores,
                                rtol=1e-6)
     with pytest.raises(ValueError, match=r"healthy_reference: the records' operating "
