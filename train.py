@@ -210,6 +210,16 @@ def _record_spectrum(data) -> dict | None:
         raise ConfigError(f"data.{err}") from None
 
 
+def _shown_path(path: Path) -> str:
+    """``path`` relative to the working directory when inside it (a run's JSON is then
+    the same on every machine), else absolute."""
+    path = Path(path).resolve()
+    try:
+        return str(path.relative_to(Path.cwd().resolve()))
+    except ValueError:
+        return str(path)
+
+
 def _healthy_reference(data) -> bool:
     """``data.healthy_reference`` checked: a bool (absent: false)."""
     value = data.get("healthy_reference", False)
@@ -562,7 +572,7 @@ def _train(cfg, output_dir) -> dict:
         "best_value": best["best"], "epochs_run": fitter.epoch,
         "stopped_early": fitter.stopped_early, "train_seconds": seconds,
         "device": str(device), "n_params": model.n_params(), "input_length": data["length"],
-        "thresholds": thresholds.tolist(), "run_dir": str(run_dir)}
+        "thresholds": thresholds.tolist(), "run_dir": _shown_path(run_dir)}
     (run_dir / "test_metrics.json").write_text(json.dumps(_json_safe(summary), indent=2))
     d = agg["diagnosis"]
     np.savez(run_dir / "test_predictions.npz", record=agg["record"], scores=d.scores,

@@ -466,13 +466,16 @@ def test_another_datasets_package_is_refused(monkeypatch):
 def test_the_cli_trains_into_the_hydra_run_directory(learnable, tmp_path, monkeypatch):
     # `python train.py ...`, in this process (a subprocess costs seconds of imports).
     run_dir = tmp_path / "run"
+    monkeypatch.chdir(tmp_path)
     monkeypatch.setattr(sys, "argv", [
         "train.py", f"data.paths=[{learnable}]", "trainer=debug", "trainer.max_epochs=1",
         "trainer.device=cpu", "model=wdcnn_small", f"hydra.run.dir={run_dir}"])
     train.main()
     assert (run_dir / ".hydra" / "config.yaml").is_file()
     assert (run_dir / ".hydra" / "overrides.yaml").is_file()
-    assert json.loads((run_dir / "test_metrics.json").read_text())["epochs_run"] == 1
+    summary = json.loads((run_dir / "test_metrics.json").read_text())
+    # Hydra hands train.py an absolute directory; the JSON names it from the working one.
+    assert summary["epochs_run"] == 1 and summary["run_dir"] == "run"
     monkeypatch.setattr(sys, "argv", [
         "train.py", f"data.paths=[{tmp_path / 'missing.h5'}]", f"hydra.run.dir={tmp_path}/b"])
     with pytest.raises(SystemExit) as exc:
