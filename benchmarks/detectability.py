@@ -2,7 +2,7 @@
 
 ``python benchmarks/detectability.py --predictions RUN/test_predictions.npz
 [--data data/benchmark.h5] [--snr-db 0] [--kinds distributed_inner ...] [--limit N]
-[--out DIR]``
+[--duration SECONDS] [--out DIR]``
 
 For every fault of every test record that ``train.py`` scored (its
 ``test_predictions.npz``; the dataset file and the SNR are read from that run's
@@ -25,17 +25,25 @@ Gaussian noise) detects the fault with a probability above
 bound on the recall of any diagnoser with that false-alarm rate, which unlike
 the bound knows neither the fault's signature nor the other faults. The bound
 is taken at each kind's false-alarm rate as the diagnoser itself scored it
-(on the test records without that kind). Two more indices of the fault's own
-signature: **alone** in the noise (what the noise leaves of it, masking by
-the rest of the record aside), and **masked**, counted bin by bin against the
+(on the test records without that kind). Three more indices of the fault's
+own signature: **alone** in the noise (what the noise leaves of it, masking by
+the rest of the record aside); **masked**, counted bin by bin against the
 noise plus the rest of the record (:func:`masked_energy`: an estimate, not a
-bound). Per kind and index, the table also gives the fewest errors such an
+bound); and **other**, against the noise plus the record's other faults only,
+for a detector that knows the healthy gearbox's lines (a healthy reference)
+and so is not masked by them. Per kind and index, the table also gives the fewest errors such an
 ideal detector makes over its false-alarm rate (:func:`fewest_errors`).
 
 Writes ``detectability.json`` (every fault's indices, a summary per kind),
 ``detectability.md`` and ``detectability.png`` (the diagnoser's recall
 against each index, per kind, beside the ideal detector's curve) into
 ``--out`` (default: next to the predictions) and prints the table.
+
+With ``--duration`` every record is simulated afresh from its case at that
+length instead of read from the file, so the indices say what an ideal
+detector would make of the same gearboxes recorded for longer; the
+diagnoser's recall and false-alarm rate stay those it scored on the stored
+records.
 """
 
 from __future__ import annotations
@@ -44,6 +52,7 @@ import argparse
 import json
 import math
 import sys
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -108,8 +117,9 @@ def fault_indices(case: sim.Case, signal: np.ndarray, snr_db: float,
     ----------
     case : sim.Case
         The record's case (faults, operating point, signal settings).
-    signal : ndarray
-        The record's carrier IAS [rad/s], as stored (any constant offset).
+    signal : ndarray or None
+        The record's carrier IAS [rad/s], as stored (any constant offset);
+        None to simulate it from ``case``.
     snr_db : float
         SNR on the record's fluctuation power [dB].
     healthy : ndarray, optional
@@ -122,13 +132,16 @@ def fault_indices(case: sim.Case, signal: np.ndarray, snr_db: float,
     list of dict
         Per fault (of ``kinds``), in ``case.faults`` order: ``kind`` and the indices
         ``d_twin`` (of ``x - x_twin``), ``d_alone`` (of the fault alone minus
-        the healthy gearbox) and ``d_masked`` (the alone signature against the
-        noise plus the twin, :func:`masked_energy`).
+        the healthy gearbox), ``d_masked`` (the alone signature against the
+        noise plus the twin, :func:`masked_energy`) and ``d_other`` (against the
+        noise plus the other faults only, the twin less the healthy gearbox: what
+        is left to a detector that knows the healthy gearbox's record, as one
+        given a healthy reference does).
     """
     def run(*faults):
         return sim.simulate(case.with_faults(*faults)).carrier_ias
 
-    x = np.asarray(signal, dtype=float)
+    x = run(*case.faults) if signal is None else np.asarray(signal, dtype=float)
     sigma2 = float(np.var(x)) / 10 ** (snr_db / 10)
     healthy = run() if healthy is None else healthy
     # The stored record differs from a fresh simulation by a constant (the nominal speed
@@ -143,11 +156,13 @@ def fault_indices(case: sim.Case, signal: np.ndarray, snr_db: float,
         out.append({"kind": fault.kind,
                     "d_twin": math.sqrt(_energy(x - twin) / sigma2),
                     "d_alone": math.sqrt(_energy(alone - healthy) / sigma2),
-                    "d_masked": math.sqrt(masked_energy(alone - healthy, twin, sigma2))})
+                    "d_masked": math.sqrt(masked_energy(alone - healthy, twin, sigma2)),
+                    "d_other": math.sqrt(masked_energy(alone - healthy, twin - healthy,
+                                                       sigma2))})
     return out
 
 
-INDICES = ("d_twin", "d_alone", "d_masked")
+INDICES = ("d_twin", "d_alone", "d_masked", "d_other")
 
 
 def fewest_errors(d, negatives: int) -> tuple[float, float]:
@@ -190,23 +205,34 @@ def summarise(rows: list[dict], false_alarm: dict, negatives: dict) -> dict:
     return summary
 
 
-def table(summary: dict, snr_db: float) -> str:
-    """The summary as Markdown: recall beside the Neyman-Pearson recall of each index."""
+def table(summary: dict, snr_db: float, duration: float | None = None) -> str:
+    """The summary as Markdown: recall beside the Neyman-Pearson recall of each index.
+
+    ``duration``: the record length [s] the indices were simulated at, if not the
+    stored records' (the diagnoser's recall is still on those).
+    """
     lines = [f"Detectability at {snr_db:g} dB: the diagnoser's recall against the "
              "Neyman-Pearson recall at its own false-alarm rate, of a detector that knows "
-             "the twin (a bound), the fault alone, or the fault alone masked by the rest",
+             "the twin (a bound), the fault alone, or the fault alone masked by the rest of "
+             "its record or by its other faults only",
              "",
+             *([f"The indices are of the same cases simulated at {duration:g} s; the "
+                "diagnoser's recall and false-alarm rate, of the records as stored.", ""]
+               if duration is not None else []),
              "| kind | faults | false alarms | recall | NP twin | NP alone | NP masked "
-             "| median d twin / alone / masked | masked below d(0.95) "
-             "| fewest errors, masked (its false-alarm rate) |",
-             "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|"]
+             "| NP other | median d twin / alone / masked / other "
+             "| below d(0.95), masked / other "
+             "| fewest errors, masked / other (false-alarm rates) |",
+             "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|"]
     for kind, s in summary.items():
         lines.append(f"| {kind} | {s['faults']} | {s['false_alarm_rate']:.3f} | "
                      f"{s['recall']:.3f} | {s['np_d_twin']:.3f} | {s['np_d_alone']:.3f} | "
-                     f"{s['np_d_masked']:.3f} | {s['median_d_twin']:.1f} / "
-                     f"{s['median_d_alone']:.1f} / {s['median_d_masked']:.1f} | "
-                     f"{s['below_d_masked']:.3f} | {s['fewest_errors_d_masked']:.1f} "
-                     f"({s['alpha_d_masked']:.4f}) |")
+                     f"{s['np_d_masked']:.3f} | {s['np_d_other']:.3f} | "
+                     f"{s['median_d_twin']:.1f} / {s['median_d_alone']:.1f} / "
+                     f"{s['median_d_masked']:.1f} / {s['median_d_other']:.1f} | "
+                     f"{s['below_d_masked']:.3f} / {s['below_d_other']:.3f} | "
+                     f"{s['fewest_errors_d_masked']:.1f} / {s['fewest_errors_d_other']:.1f} "
+                     f"({s['alpha_d_masked']:.4f}, {s['alpha_d_other']:.4f}) |")
     return "\n".join(lines) + "\n"
 
 
@@ -226,7 +252,7 @@ def figure(rows: list[dict], summary: dict, snr_db: float, path: Path) -> None:
     for ax, kind in zip(axes.flat, kinds, strict=False):
         mine = [r for r in rows if r["kind"] == kind]
         hit = np.array([r["detected"] for r in mine], float)
-        for key, marker in zip(INDICES, "o^s", strict=True):
+        for key, marker in zip(INDICES, "o^sv", strict=True):
             d = np.array([r[key] for r in mine])
             which = np.digitize(d, edges)
             centres, recall = [], []
@@ -276,6 +302,9 @@ def main(argv=None) -> int:
                         help="fault kinds to analyse")
     parser.add_argument("--limit", type=int, default=None,
                         help="analyse the first N records holding one of --kinds")
+    parser.add_argument("--duration", type=float, default=None,
+                        help="simulate each record afresh at this length [s] instead of "
+                             "reading it (default: the records as stored)")
     parser.add_argument("--out", type=Path, default=None, help="output directory")
     parser.add_argument("--progress", action=argparse.BooleanOptionalAction, default=True)
     args = parser.parse_args(argv)
@@ -287,6 +316,8 @@ def main(argv=None) -> int:
         parser.error(f"--kinds {unknown}: accepted any of {list(sim.FAULT_KINDS)}")
     if args.limit is not None and args.limit < 1:
         parser.error(f"--limit {args.limit}: accepted an integer >= 1")
+    if args.duration is not None and not (math.isfinite(args.duration) and args.duration > 0):
+        parser.error(f"--duration {args.duration}: accepted a record length > 0 [s]")
     run = _run_config(args.predictions).get("data", {})
     data = args.data
     if data is None:
@@ -334,10 +365,12 @@ def main(argv=None) -> int:
                       desc="simulating twins"):
             r = int(records[p])
             case = sim.Case.from_dict(json.loads(f["records/case"][r]))
+            if args.duration is not None:
+                case = replace(case, signal=replace(case.signal, duration=args.duration))
             key = (case.operating.input_speed_rpm, case.operating.load_torque)
             if key not in healthy:
                 healthy[key] = sim.simulate(case.with_faults()).carrier_ias
-            signal = f["signals"][r].astype(float)
+            signal = None if args.duration is not None else f["signals"][r].astype(float)
             for e in fault_indices(case, signal, snr_db, healthy[key], args.kinds):
                 e.update(record=r, detected=bool(predicted[p, sim.FAULT_KINDS.index(e["kind"])]))
                 rows.append(e)
@@ -347,8 +380,8 @@ def main(argv=None) -> int:
     out.mkdir(parents=True, exist_ok=True)
     (out / "detectability.json").write_text(json.dumps(
         {"snr_db": snr_db, "data": str(data), "predictions": str(args.predictions),
-         "summary": summary, "faults": rows}, indent=1))
-    text = table(summary, snr_db)
+         "duration": args.duration, "summary": summary, "faults": rows}, indent=1))
+    text = table(summary, snr_db, args.duration)
     (out / "detectability.md").write_text(text)
     figure(rows, summary, snr_db, out / "detectability.png")
     print(text)

@@ -1,6 +1,7 @@
 """benchmarks/detectability.py: how detectable each fault is, against the Neyman-Pearson bound."""
 
 import json
+from dataclasses import replace
 
 import h5py
 import numpy as np
@@ -81,6 +82,9 @@ def test_a_fault_alone_in_its_record_has_one_index_twin_and_alone(two_faults):
     (row,) = det.fault_indices(one, x, 0.0)
     assert row["d_twin"] == pytest.approx(row["d_alone"], rel=1e-9)
     assert row["d_masked"] < row["d_alone"]  # the healthy lines mask some of it
+    # with no other fault, nothing masks it for a detector that knows the healthy lines:
+    # the Hann-weighted energy of a stationary signature, its plain energy to a few per cent
+    assert row["d_other"] == pytest.approx(row["d_alone"], rel=0.05)
     # d is the signature's norm over sigma: 20 dB more SNR, 10 times the index
     (louder,) = det.fault_indices(one, x, 20.0)
     assert louder["d_alone"] == pytest.approx(10 * row["d_alone"], rel=1e-9)
@@ -96,9 +100,31 @@ def test_indices_in_a_compound_do_not_depend_on_the_offset_it_was_stored_about(t
             assert b[key] == pytest.approx(a[key], rel=1e-4)
     # the spall raises the record's power, so the noise, far more than the waviness does
     assert absolute[1]["d_alone"] > absolute[0]["d_alone"]
+    # the spall's lines mask the waviness even where the healthy lines are known
+    waviness = absolute[0]
+    assert waviness["d_masked"] <= waviness["d_other"] < waviness["d_alone"]
     only = det.fault_indices(case, x, 0.0, kinds={"localized_inner"})
     assert [r["kind"] for r in only] == ["localized_inner"]
     assert only[0]["d_twin"] == pytest.approx(absolute[1]["d_twin"])
+
+
+def test_a_record_simulated_afresh_has_the_stored_records_indices(two_faults):
+    case, x = two_faults
+    fresh = det.fault_indices(case, None, 0.0)
+    for a, b in zip(det.fault_indices(case, x, 0.0), fresh, strict=True):
+        for key in det.INDICES:
+            assert b[key] == pytest.approx(a[key], rel=1e-9)
+
+
+def test_twice_the_record_gives_a_stationary_fault_sqrt2_times_the_index(two_faults):
+    """The signature's energy grows with the record's length, the noise per sample does
+    not (the SNR is set on the record's power, which stays): d grows as sqrt(length)."""
+    case, _ = two_faults
+    one = case.with_faults(case.faults[0])
+    longer = replace(one, signal=replace(one.signal, duration=2 * one.signal.duration))
+    (short,) = det.fault_indices(one, None, 0.0)
+    (long,) = det.fault_indices(longer, None, 0.0)
+    assert long["d_alone"] / short["d_alone"] == pytest.approx(np.sqrt(2), rel=0.05)
 
 
 def _predictions(tmp_path, dataset, records):
@@ -130,12 +156,35 @@ def test_end_to_end_on_a_dataset_file(tmp_path, single_fault_dataset):
                                                 rel=1e-4)
     assert (out / "detectability.png").stat().st_size > 0
     assert "| kind |" in (out / "detectability.md").read_text()
+    assert result["duration"] is None
+
+
+def test_with_a_duration_the_records_are_simulated_afresh_at_that_length(
+        tmp_path, single_fault_dataset):
+    records = np.arange(12)
+    path, truth = _predictions(tmp_path, single_fault_dataset, records)
+    runs = {}
+    for name, extra in (("stored", []), ("longer", ["--duration", "4.0"])):
+        out = tmp_path / name
+        assert det.main(["--predictions", str(path), "--data", str(single_fault_dataset),
+                         "--snr-db", "0", "--limit", "2", "--kinds", "localized_outer",
+                         "localized_inner", "distributed_ball", "--out", str(out),
+                         "--no-progress", *extra]) == 0
+        runs[name] = json.loads((out / "detectability.json").read_text())
+    assert runs["longer"]["duration"] == 4.0
+    assert "simulated at 4 s" in (tmp_path / "longer" / "detectability.md").read_text()
+    stored, longer = runs["stored"]["faults"], runs["longer"]["faults"]
+    assert [r["record"] for r in longer] == [r["record"] for r in stored]
+    # twice the stored two seconds: each index grows, by about sqrt(2)
+    for a, b in zip(stored, longer, strict=True):
+        assert 1.2 < b["d_alone"] / a["d_alone"] < 1.6
 
 
 @pytest.mark.parametrize("extra, message", [
     (["--kinds", "cracked_gear"], "--kinds"),
     (["--limit", "0"], "--limit"),
     (["--data", "missing.h5"], "--data"),
+    (["--duration", "0"], "--duration"),
 ])
 def test_bad_input_is_refused_before_any_simulation(tmp_path, single_fault_dataset, capsys,
                                                     extra, message):
