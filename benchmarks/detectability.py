@@ -31,8 +31,9 @@ the rest of the record aside); **masked**, counted bin by bin against the
 noise plus the rest of the record (:func:`masked_energy`: an estimate, not a
 bound); and **other**, against the noise plus the record's other faults only,
 for a detector that knows the healthy gearbox's lines (a healthy reference)
-and so is not masked by them. Per kind and index, the table also gives the fewest errors such an
-ideal detector makes over its false-alarm rate (:func:`fewest_errors`).
+and so is not masked by them. Per kind and index, the table also gives the
+fewest errors such an ideal detector makes over its false-alarm rate
+(:func:`fewest_errors`).
 
 Writes ``detectability.json`` (every fault's indices, a summary per kind),
 ``detectability.md`` and ``detectability.png`` (the diagnoser's recall

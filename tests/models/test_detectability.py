@@ -161,8 +161,7 @@ def test_end_to_end_on_a_dataset_file(tmp_path, single_fault_dataset):
 
 def test_with_a_duration_the_records_are_simulated_afresh_at_that_length(
         tmp_path, single_fault_dataset):
-    records = np.arange(12)
-    path, truth = _predictions(tmp_path, single_fault_dataset, records)
+    path, _ = _predictions(tmp_path, single_fault_dataset, np.arange(12))
     runs = {}
     for name, extra in (("stored", []), ("longer", ["--duration", "4.0"])):
         out = tmp_path / name
