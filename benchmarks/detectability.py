@@ -206,6 +206,14 @@ def summarise(rows: list[dict], false_alarm: dict, negatives: dict) -> dict:
     return summary
 
 
+MASKED = ("d_masked", "d_other")  # the indices the table's masking columns compare
+
+
+def _joined(s: dict, stat: str, fmt: str, keys=MASKED, sep: str = " / ") -> str:
+    """One summary statistic of several indices, formatted and joined (a table cell)."""
+    return sep.join(f"{s[f'{stat}_{key}']:{fmt}}" for key in keys)
+
+
 def table(summary: dict, snr_db: float, duration: float | None = None) -> str:
     """The summary as Markdown: recall beside the Neyman-Pearson recall of each index.
 
@@ -227,13 +235,10 @@ def table(summary: dict, snr_db: float, duration: float | None = None) -> str:
              "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|"]
     for kind, s in summary.items():
         lines.append(f"| {kind} | {s['faults']} | {s['false_alarm_rate']:.3f} | "
-                     f"{s['recall']:.3f} | {s['np_d_twin']:.3f} | {s['np_d_alone']:.3f} | "
-                     f"{s['np_d_masked']:.3f} | {s['np_d_other']:.3f} | "
-                     f"{s['median_d_twin']:.1f} / {s['median_d_alone']:.1f} / "
-                     f"{s['median_d_masked']:.1f} / {s['median_d_other']:.1f} | "
-                     f"{s['below_d_masked']:.3f} / {s['below_d_other']:.3f} | "
-                     f"{s['fewest_errors_d_masked']:.1f} / {s['fewest_errors_d_other']:.1f} "
-                     f"({s['alpha_d_masked']:.4f}, {s['alpha_d_other']:.4f}) |")
+                     f"{s['recall']:.3f} | {_joined(s, 'np', '.3f', INDICES, ' | ')} | "
+                     f"{_joined(s, 'median', '.1f', INDICES)} | {_joined(s, 'below', '.3f')} | "
+                     f"{_joined(s, 'fewest_errors', '.1f')} "
+                     f"({_joined(s, 'alpha', '.4f', sep=', ')}) |")
     return "\n".join(lines) + "\n"
 
 
