@@ -149,6 +149,34 @@ def test_every_config_the_makefile_names_exists_and_the_benchmarks_compose():
         assert {**cfg.data, "healthy_reference": False} == {**base.data}
 
 
+def test_the_long_records_recipe_fits_the_3_2_s_records():
+    """data=benchmark_reference_long keeps the 1.6 s recipe's rules on records of 3.2 s:
+    training crops of what the slowest record holds, a whole-record spectrum zero-padded
+    past the longest record, and its bins reaching the same order (64)."""
+    import sim
+    from sim.kinematics import characteristic_frequencies
+
+    with initialize_config_dir(config_dir=str(REPO / "configs"), version_base="1.3"):
+        short = compose(config_name="train", overrides=["data=benchmark_reference"])
+        long = compose(config_name="train", overrides=["data=benchmark_reference_long"])
+    base = sim.Case()
+
+    def angle_samples(rpm, duration):
+        f = characteristic_frequencies(base.gearbox, base.bearing,
+                                       sim.Operating(input_speed_rpm=rpm))
+        return duration * f.carrier * long.data.samples_per_rev
+
+    slowest, fastest = angle_samples(600.0, 3.2), angle_samples(1200.0, 3.2)
+    assert long.data.length <= slowest < long.data.length + 64
+    assert fastest <= long.data.record_spectrum.nfft
+    order = {cfg.data.record_spectrum.bins * cfg.data.samples_per_rev
+             / cfg.data.record_spectrum.nfft for cfg in (short, long)}
+    assert order == {64.0}
+    rest = {"paths", "length", "record_spectrum"}
+    assert {k: v for k, v in long.data.items() if k not in rest} == \
+        {k: v for k, v in short.data.items() if k not in rest}
+
+
 def test_a_few_epochs_learn_beat_chance_and_write_every_output(learnable, tmp_path):
     cfg = compose_train(learnable, "trainer.max_epochs=8", "trainer.patience=null")
     summary = train.train(cfg, tmp_path)
