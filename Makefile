@@ -7,7 +7,7 @@ BIN := $(VENV)/bin
 TORCH_SPEC ?= torch==2.13.0
 STAMP := $(VENV)/.installed
 
-.PHONY: env demo demo-sim test test-slow bench bench-diagnosis bench-diagnosis-20k lint clean
+.PHONY: env demo demo-sim test test-slow bench bench-diagnosis bench-diagnosis-20k bench-diagnosis-long lint clean
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -72,6 +72,19 @@ bench-diagnosis-20k: env  ## the CNN against the baselines on 20,000 records (~3
 	$(BIN)/python benchmarks/diagnosis.py --data data/benchmark_20k.h5 \
 		--out outputs/benchmark/diagnosis_20k --cnn-checkpoint outputs/benchmark/train_20k/checkpoints/best.pt \
 		--cnn-whole --cnn-tune-snr 0 --no-operating-split
+
+# The benchmark's first 5,000 cases recorded for 3.2 s instead of 1.6 s (about the same
+# simulation time as the 10,000 of 1.6 s), the healthy-reference recipe over 70 epochs;
+# the record split only, the CNN and the coherence baseline.
+bench-diagnosis-long: env  ## the record-length experiment: 5,000 records of 3.2 s (~2 h on 2 cores)
+	$(BIN)/python -m datasets.generate dataset=benchmark_long operating=range_benchmark \
+		signal.duration=3.2 executor.progress=false hydra.run.dir=outputs/benchmark/generate_long
+	$(BIN)/python train.py data=benchmark_reference_long model=wdcnn_welch model.tune_thresholds=true \
+		trainer=benchmark trainer.max_epochs=70 trainer.progress=false \
+		hydra.run.dir=outputs/benchmark/train_long
+	$(BIN)/python benchmarks/diagnosis.py --data data/benchmark_long.h5 \
+		--out outputs/benchmark/diagnosis_long --cnn-checkpoint outputs/benchmark/train_long/checkpoints/best.pt \
+		--cnn-whole --cnn-tune-snr 0 --methods cnn coherence --no-operating-split
 
 lint: env
 	$(BIN)/ruff check .
