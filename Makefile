@@ -78,7 +78,7 @@ bench-diagnosis-20k: env  ## the CNN against the baselines on 20,000 records (~3
 # the record split only, the CNN and the coherence baseline.
 bench-diagnosis-long: env  ## the record-length experiment: 5,000 records of 3.2 s (~2 h on 2 cores)
 	$(BIN)/python -m datasets.generate dataset=benchmark_long operating=range_benchmark \
-		signal.duration=3.2 executor.progress=false hydra.run.dir=outputs/benchmark/generate_long
+		signal=dataset_long executor.progress=false hydra.run.dir=outputs/benchmark/generate_long
 	$(BIN)/python train.py data=benchmark_reference_long model=wdcnn_welch model.tune_thresholds=true \
 		trainer=benchmark trainer.max_epochs=70 trainer.progress=false \
 		hydra.run.dir=outputs/benchmark/train_long

@@ -3,7 +3,7 @@
 # records are the benchmark's first 5,000 cases (record i is a pure function of the seed
 # and i, datasets/sampling.py), simulated for 3.2 s instead of 1.6 s:
 #   python -m datasets.generate dataset=benchmark_long operating=range_benchmark \
-#       signal.duration=3.2
+#       signal=dataset_long
 # An experiment on the record length (docs/benchmark/README.md, "Records of 3.2 s"), not
 # the dataset the floors are reported on.
 defaults:

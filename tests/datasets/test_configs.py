@@ -73,15 +73,18 @@ def test_the_20k_benchmark_holds_the_benchmarks_records(tmp_path):
 
 
 def test_the_long_benchmark_holds_the_benchmarks_cases_at_twice_the_length(tmp_path):
-    """configs/dataset/benchmark_long.yaml, generated with signal.duration=3.2, draws the
+    """configs/dataset/benchmark_long.yaml, generated with signal=dataset_long, draws the
     benchmark's records 0-4999 (the same seed and fault space) and simulates each for 3.2 s."""
     from datasets.sampling import draw_record
 
     ten, long = (load_config(compose_generate(f"dataset={name}", "operating=range_benchmark",
-                                              "signal.duration=3.2",
+                                              "signal=dataset_long",
                                               f"dataset.output={tmp_path}/{name}.h5"))
                  for name in ("benchmark", "benchmark_long"))
     assert long.dataset.n_records == 5_000 and long.base_case().signal.duration == 3.2
+    short = load_config(compose_generate("dataset=benchmark", "operating=range_benchmark",
+                                         f"dataset.output={tmp_path}/short.h5"))
+    assert {**long.resolved["signal"], "duration": 1.6} == short.resolved["signal"]
     assert ten.fingerprint(("n_records",)) == long.fingerprint(("n_records",))
     for i in (0, 1, 4_999):
         assert draw_record(long, i) == draw_record(ten, i)
