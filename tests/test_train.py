@@ -177,6 +177,16 @@ def test_the_long_records_recipe_fits_the_3_2_s_records():
         {k: v for k, v in short.data.items() if k not in rest}
 
 
+def test_the_long_records_recipe_at_10k_reads_the_10k_file_only():
+    """data=benchmark_reference_long_10k is benchmark_reference_long on the 10,000-record
+    file of 3.2 s records, nothing else changed."""
+    with initialize_config_dir(config_dir=str(REPO / "configs"), version_base="1.3"):
+        five = compose(config_name="train", overrides=["data=benchmark_reference_long"])
+        ten = compose(config_name="train", overrides=["data=benchmark_reference_long_10k"])
+    assert list(ten.data.paths) == ["data/benchmark_long_10k.h5"]
+    assert {**ten.data, "paths": five.data.paths} == {**five.data}
+
+
 def test_a_few_epochs_learn_beat_chance_and_write_every_output(learnable, tmp_path):
     cfg = compose_train(learnable, "trainer.max_epochs=8", "trainer.patience=null")
     summary = train.train(cfg, tmp_path)

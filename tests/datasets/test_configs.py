@@ -88,3 +88,19 @@ def test_the_long_benchmark_holds_the_benchmarks_cases_at_twice_the_length(tmp_p
     assert ten.fingerprint(("n_records",)) == long.fingerprint(("n_records",))
     for i in (0, 1, 4_999):
         assert draw_record(long, i) == draw_record(ten, i)
+
+
+def test_the_long_benchmark_at_10k_extends_the_long_benchmark(tmp_path):
+    """configs/dataset/benchmark_long_10k.yaml differs from benchmark_long.yaml in n_records
+    only (so dataset.reuse copies its 5,000 records) and draws the benchmark's 10,000 cases."""
+    from datasets.sampling import draw_record
+
+    ten, five, long = (load_config(compose_generate(
+        f"dataset={name}", "operating=range_benchmark", "signal=dataset_long",
+        f"dataset.output={tmp_path}/{name}.h5"))
+        for name in ("benchmark", "benchmark_long", "benchmark_long_10k"))
+    assert long.dataset.n_records == 10_000 and long.base_case().signal.duration == 3.2
+    assert five.fingerprint(("n_records",)) == long.fingerprint(("n_records",))
+    assert five.fingerprint() != long.fingerprint()
+    for i in (0, 5_000, 9_999):
+        assert draw_record(long, i) == draw_record(ten, i)

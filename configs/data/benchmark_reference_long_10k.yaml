@@ -1,0 +1,8 @@
+# benchmark_reference_long on all 10,000 of the benchmark's cases recorded for 3.2 s
+# (configs/dataset/benchmark_long_10k.yaml). Same record ids and classes as
+# data/benchmark.h5, so seed=0 splits them as make bench-diagnosis splits the 1.6 s records:
+# the two runs are scored on the same 1,500 test cases.
+defaults:
+  - benchmark_reference_long
+  - _self_
+paths: [data/benchmark_long_10k.h5]
