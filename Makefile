@@ -7,7 +7,7 @@ BIN := $(VENV)/bin
 TORCH_SPEC ?= torch==2.13.0
 STAMP := $(VENV)/.installed
 
-.PHONY: env demo demo-sim test test-slow bench bench-diagnosis bench-diagnosis-20k bench-diagnosis-long lint clean
+.PHONY: env demo demo-sim test test-slow bench bench-diagnosis bench-diagnosis-20k bench-diagnosis-long bench-diagnosis-long-10k lint clean
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -85,6 +85,25 @@ bench-diagnosis-long: env  ## the record-length experiment: 5,000 records of 3.2
 	$(BIN)/python benchmarks/diagnosis.py --data data/benchmark_long.h5 \
 		--out outputs/benchmark/diagnosis_long --cnn-checkpoint outputs/benchmark/train_long/checkpoints/best.pt \
 		--cnn-whole --cnn-tune-snr 0 --methods cnn coherence --no-operating-split
+
+# All 10,000 benchmark cases recorded for 3.2 s: make bench-diagnosis's recipe and splits on
+# twice the record length, 40 epochs a network (docs/benchmark/README.md, "10,000 records
+# of 3.2 s"); the first 5,000 records are copied from make bench-diagnosis-long's file.
+bench-diagnosis-long-10k: env  ## make bench-diagnosis on records of 3.2 s (~6 h on 2 cores)
+	$(BIN)/python -m datasets.generate dataset=benchmark_long_10k operating=range_benchmark \
+		signal=dataset_long $(if $(wildcard data/benchmark_long.h5),'dataset.reuse=[data/benchmark_long.h5]') \
+		executor.progress=false hydra.run.dir=outputs/benchmark/generate_long_10k
+	$(BIN)/python train.py data=benchmark_reference_long_10k model=wdcnn_welch \
+		model.tune_thresholds=true trainer=benchmark trainer.max_epochs=40 trainer.progress=false \
+		hydra.run.dir=outputs/benchmark/train_long_10k
+	$(BIN)/python train.py data=benchmark_reference_long_10k_operating model=wdcnn_welch \
+		model.tune_thresholds=true trainer=benchmark trainer.max_epochs=40 trainer.progress=false \
+		hydra.run.dir=outputs/benchmark/train_long_10k_operating
+	$(BIN)/python benchmarks/diagnosis.py --data data/benchmark_long_10k.h5 \
+		--out outputs/benchmark/diagnosis_long_10k \
+		--cnn-checkpoint outputs/benchmark/train_long_10k/checkpoints/best.pt \
+		--cnn-operating-checkpoint outputs/benchmark/train_long_10k_operating/checkpoints/best.pt \
+		--cnn-whole --cnn-tune-snr 0
 
 lint: env
 	$(BIN)/ruff check .

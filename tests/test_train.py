@@ -187,6 +187,18 @@ def test_the_long_records_recipe_at_10k_reads_the_10k_file_only():
     assert {**ten.data, "paths": five.data.paths} == {**five.data}
 
 
+def test_the_long_records_operating_recipe_splits_as_the_1_6_s_one():
+    """data=benchmark_reference_long_10k_operating is the 3.2 s recipe with the split of
+    data=benchmark_reference_operating, nothing else changed."""
+    with initialize_config_dir(config_dir=str(REPO / "configs"), version_base="1.3"):
+        ten = compose(config_name="train", overrides=["data=benchmark_reference_long_10k"])
+        operating = compose(config_name="train",
+                            overrides=["data=benchmark_reference_long_10k_operating"])
+        short = compose(config_name="train", overrides=["data=benchmark_reference_operating"])
+    assert operating.data.split == short.data.split and operating.data.split.by == "operating"
+    assert {**operating.data, "split": ten.data.split} == {**ten.data}
+
+
 def test_a_few_epochs_learn_beat_chance_and_write_every_output(learnable, tmp_path):
     cfg = compose_train(learnable, "trainer.max_epochs=8", "trainer.patience=null")
     summary = train.train(cfg, tmp_path)

@@ -1,0 +1,138 @@
+"""Whether the phase of the ball-pass lines tells inner-race waviness better than their level.
+
+Run ``python benchmarks/phase_probe.py --data data/benchmark.h5 [--n 2400] [--snr-db 0]``.
+
+Inner-race waviness whose lines fall on the healthy bearing's (the inner-race
+ball-pass order and its harmonics) adds a component to each line at a phase
+of its own. Against a known healthy line a component in quadrature barely
+changes the line's level, so a diagnoser that reads levels (spectra, the
+healthy reference's residual) cannot see it; the phase can. A real bearing's
+cage slips, so a line's phase against the carrier's encoder is not the same
+from one record to the next, but its harmonics keep their phases against the
+fundamental: ``X_k conj(X_1 / |X_1|)^k`` does not change when the cage angle
+does (*phase coupling*). The simulator starts every record at the same cage
+angle, so the lines' absolute phases are also the same at a condition, which
+no measurement would give.
+
+On the first ``--n`` records of the benchmark run's **training** split only
+(``train.py``'s split, seed 0), with the noise of the data pipeline
+(``IASDataset``, noise seed 1), each whole record in the order domain (1024
+samples per carrier revolution), the complex amplitude of the first
+:data:`LINES` harmonics of the ball-pass order under a Hann window.
+Gradient-boosted trees (fit on the first 70 %, AUROC on the rest) on three
+feature sets, each against the healthy records' mean at the record's
+condition (fit rows only), with the speed and the load:
+
+- ``level``: the lines' levels [dB];
+- ``level + coupling``: and their phase coupling (real and imaginary parts);
+- ``level + absolute phase``: and the complex amplitudes themselves
+  (possible in simulation only).
+"""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+
+from level_probe import healthy_reference  # noqa: E402
+from resolution_probe import (  # noqa: E402
+    KINDS,
+    fit_rows,
+    probe,
+    training_split_arguments,
+    training_split_records,
+)
+
+SAMPLES_PER_REV = 1024
+LINES = 6
+NAMES = ("level", "level + coupling", "level + absolute phase")
+
+
+def ball_pass_order(case) -> float:
+    """The planet bearing's inner-race ball-pass order [carrier orders] (Appendix A)."""
+    from sim.kinematics import characteristic_frequencies
+
+    f = characteristic_frequencies(case.gearbox, case.bearing, case.operating)
+    return f.bpfi / f.carrier
+
+
+def line_amplitudes(y, orders, samples_per_rev: int = SAMPLES_PER_REV) -> np.ndarray:
+    """Complex amplitudes (len(orders),) of an order-domain signal's lines, Hann window.
+
+    A line ``A cos(2 pi o m / samples_per_rev + phi)`` over many revolutions
+    reads ``A / 2 exp(i phi)`` at order ``o``.
+    """
+    y = np.asarray(y, float)
+    m = np.arange(y.size)
+    w = np.hanning(y.size)
+    basis = np.exp(-2j * np.pi * np.outer(orders, m) / samples_per_rev)
+    return basis @ (w * (y - y.mean())) / w.sum()
+
+
+def phase_coupling(z) -> np.ndarray:
+    """(n, k - 1) ``z_k conj(z_1 / |z_1|)^k`` for k = 2.. of (n, k) harmonic amplitudes:
+    unchanged by a shift of the angle the harmonics go with."""
+    z = np.asarray(z, complex)
+    u = z[:, :1] / np.abs(z[:, :1])
+    return z[:, 1:] * np.conj(u) ** np.arange(2, z.shape[1] + 1)
+
+
+def amplitudes(path, records, snr_db: float | None, noise_seed: int = 1) -> dict:
+    """``lines`` (n, LINES) complex amplitudes of each record's ball-pass harmonics,
+    ``kinds``, ``operating`` (n, 2) [rpm, N m] and each record's ``condition`` (an id)."""
+    from datasets.healthy_reference import stored_config
+    from datasets.torch_dataset import IASDataset
+    from sim.analysis import angular_resample
+
+    orders = ball_pass_order(stored_config(path).base_case()) * np.arange(1, LINES + 1)
+    ds = IASDataset(path, records, snr_db=snr_db, noise_seed=noise_seed)
+    lines = []
+    for record in ds.records:
+        clean, measured = ds.measured(int(record))
+        lines.append(line_amplitudes(angular_resample(measured, clean, ds.fs,
+                                                      SAMPLES_PER_REV)[1], orders))
+    operating = np.column_stack([ds.table.input_speed_rpm[ds.records],
+                                 ds.table.load_torque[ds.records]])
+    return {"lines": np.array(lines), "kinds": ds.table.kinds[ds.records] > 0,
+            "operating": operating,
+            "condition": np.unique(operating, axis=0, return_inverse=True)[1].ravel()}
+
+
+def feature_sets(s: dict, fit) -> dict:
+    """The three feature sets of the module docstring; references from ``fit`` rows only."""
+    healthy = np.asarray(fit) & ~s["kinds"].any(axis=1)
+
+    def against_reference(values):
+        return values - healthy_reference(values, s["condition"], healthy)
+
+    level = against_reference(20.0 * np.log10(np.abs(s["lines"])))
+    coupling = phase_coupling(s["lines"])
+    coupling = against_reference(coupling.real) + 1j * against_reference(coupling.imag)
+    absolute = against_reference(s["lines"].real) + 1j * against_reference(s["lines"].imag)
+    base = np.hstack([level, s["operating"]])
+    return {"level": base,
+            "level + coupling": np.hstack([base, coupling.real, coupling.imag]),
+            "level + absolute phase": np.hstack([base, absolute.real, absolute.imag])}
+
+
+def main(argv=None) -> int:
+    parser = training_split_arguments(__doc__.splitlines()[0], None, "noise [dB]; default: clean")
+    args = parser.parse_args(argv)
+    records = training_split_records(parser, args)
+    s = amplitudes(args.data, records, args.snr_db)
+    scores = probe({**feature_sets(s, fit_rows(records.size)), "kinds": s["kinds"]})
+    snr = "clean" if args.snr_db is None else f"{args.snr_db:g} dB"
+    print(f"{records.size} training-split records, {snr} (fit on 70 %, AUROC on 30 %)\n\n"
+          "| kind | " + " | ".join(NAMES) + " |\n|---|" + "---:|" * len(NAMES))
+    for kind in KINDS:
+        print(f"| {kind} | " + " | ".join(f"{scores[(kind, n)]:.3f}" for n in NAMES) + " |")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

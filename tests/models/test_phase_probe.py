@@ -1,0 +1,77 @@
+"""benchmarks/phase_probe.py: line amplitudes, phase coupling, the ball-pass order, the probe."""
+
+import h5py
+import numpy as np
+import pytest
+
+from tests.conftest import load_benchmark
+
+SPR = 1024
+
+
+@pytest.fixture(scope="module")
+def bench():
+    return load_benchmark("phase_probe")
+
+
+def harmonics(order, amplitudes, phases, revolutions=20.0):
+    m = np.arange(int(revolutions * SPR))
+    return sum(a * np.cos(2 * np.pi * (k + 1) * order * m / SPR + p)
+               for k, (a, p) in enumerate(zip(amplitudes, phases, strict=True)))
+
+
+def test_a_line_reads_half_its_amplitude_at_its_phase(bench):
+    y = 3.0 + harmonics(10.884, [2.0, 0.5], [0.7, -2.0])
+    z = bench.line_amplitudes(y, [10.884, 2 * 10.884])
+    np.testing.assert_allclose(z, [1.0 * np.exp(0.7j), 0.25 * np.exp(-2.0j)], atol=2e-4)
+
+
+def test_phase_coupling_ignores_a_shift_of_the_angle_the_absolute_phase_does_not(bench):
+    """Harmonics k of one angle: shifting it by phi0 turns harmonic k by k phi0."""
+    order, amplitudes, c = 10.884, [1.0, 0.6, 0.3], np.array([0.4, -1.1, 2.5])
+    k = np.arange(1, 4)
+    z = np.array([bench.line_amplitudes(harmonics(order, amplitudes, c + k * phi0),
+                                        order * k) for phi0 in (0.0, 1.3)])
+    coupling = bench.phase_coupling(z)
+    np.testing.assert_allclose(coupling[0], coupling[1], atol=5e-4)
+    expected = 0.5 * np.array(amplitudes[1:]) * np.exp(1j * (c[1:] - k[1:] * c[0]))
+    np.testing.assert_allclose(coupling[0], expected, atol=5e-4)
+    assert np.abs(z[0, 1:] - z[1, 1:]).min() > 0.1
+
+
+def test_the_ball_pass_order_is_where_the_healthy_bearing_puts_its_line(bench,
+                                                                       single_fault_dataset):
+    from datasets.healthy_reference import stored_config
+    from sim.analysis import angular_resample
+
+    order = bench.ball_pass_order(stored_config(single_fault_dataset).base_case())
+    with h5py.File(single_fault_dataset, "r") as f:
+        healthy = int(np.flatnonzero(f["labels/kinds"][:].sum(1) == 0)[0])
+        ias = f["signals"][healthy].astype(float) + f["records/nominal_speed"][healthy]
+        fs = float(f.attrs["fs"])
+    y = angular_resample(ias, ias, fs, SPR)[1]
+    grid = np.arange(10.0, 12.0, 0.002)
+    peak = grid[np.abs(bench.line_amplitudes(y, grid)).argmax()]
+    assert abs(peak - order) < 0.01, (peak, order)
+
+
+def test_feature_sets_are_taken_against_the_healthy_records_of_the_fit_rows(bench):
+    lines = np.array([[1 + 1j, 2.0], [1 - 1j, 2j], [3.0, 1.0], [1j, -1.0]])
+    s = {"lines": lines, "kinds": np.array([[0] * 6, [0] * 6, [1] + [0] * 5, [0] * 6], bool),
+         "operating": np.ones((4, 2)), "condition": np.zeros(4, int)}
+    sets = bench.feature_sets(s, np.array([True, True, True, False]))
+    level = 20 * np.log10(np.abs(lines))
+    np.testing.assert_allclose(sets["level"][:, :2], level - level[:2].mean(0))
+    absolute = sets["level + absolute phase"][:, 4:]
+    np.testing.assert_allclose(absolute[:, [0, 2]], np.column_stack(
+        [lines[:, 0].real - 1.0, lines[:, 0].imag - 0.0]))
+
+
+def test_main_prints_a_row_per_race(bench, single_fault_dataset, capsys):
+    assert bench.main(["--data", str(single_fault_dataset), "--n", "40", "--snr-db", "0"]) == 0
+    out = capsys.readouterr().out
+    assert out.startswith("40 training-split records, 0 dB")
+    assert "| distributed_inner |" in out and "| distributed_outer |" in out
+    with pytest.raises(SystemExit):
+        bench.main(["--data", "missing.h5"])
+    assert "--data" in capsys.readouterr().err
