@@ -27,10 +27,19 @@ condition (fit rows only), with the speed and the load:
 - ``level + coupling``: and their phase coupling (real and imaginary parts);
 - ``level + absolute phase``: and the complex amplitudes themselves
   (possible in simulation only).
+
+With ``--checkpoint RUN/checkpoints/best.pt`` it asks instead whether the
+lines add anything to a trained network: on that run's **validation** split,
+with the noise ``benchmarks/misses.py`` adds, the network's scores for each
+race waviness read whole (ranked as they are, then through gradient-boosted
+trees on their logit alone, with the lines' levels, and with their coupling
+too; 5-fold cross-validation), the references taken from one clean healthy
+training-split record at each condition.
 """
 
 from __future__ import annotations
 
+import math
 import sys
 from pathlib import Path
 
@@ -51,6 +60,7 @@ from resolution_probe import (  # noqa: E402
 SAMPLES_PER_REV = 1024
 LINES = 6
 NAMES = ("level", "level + coupling", "level + absolute phase")
+STACKED = ("network", "trees on its logit", "+ level", "+ level + coupling")
 
 
 def ball_pass_order(case) -> float:
@@ -120,9 +130,96 @@ def feature_sets(s: dict, fit) -> dict:
             "level + absolute phase": np.hstack([base, absolute.real, absolute.imag])}
 
 
+def stacked_auroc(scores, features: dict, kinds, folds: int = 5, seed: int = 0) -> dict:
+    """AUROC per race kind of a network's ``scores`` (n, 6) ranked as they are and of
+    gradient-boosted trees (``folds``-fold cross-validated) on their logit with each of
+    ``features`` ({name: (n, m)}; an empty array for the logit alone) beside it."""
+    from sklearn.ensemble import HistGradientBoostingClassifier
+    from sklearn.metrics import roc_auc_score
+    from sklearn.model_selection import StratifiedKFold, cross_val_predict
+
+    p = np.clip(np.asarray(scores, float), 1e-6, 1.0 - 1e-6)
+    logit = np.log(p / (1.0 - p))
+    cv = StratifiedKFold(folds, shuffle=True, random_state=seed)
+    out = {}
+    for kind, k in KINDS.items():
+        y = np.asarray(kinds)[:, k]
+        out[(kind, "network")] = float(roc_auc_score(y, p[:, k]))
+        for name, extra in features.items():
+            trees = HistGradientBoostingClassifier(max_iter=200, learning_rate=0.05,
+                                                   random_state=seed)
+            x = np.hstack([logit[:, [k]], np.asarray(extra).reshape(len(y), -1)])
+            q = cross_val_predict(trees, x, y, cv=cv, method="predict_proba")[:, 1]
+            out[(kind, name)] = float(roc_auc_score(y, q))
+    return out
+
+
+def network_and_lines(data_path, checkpoint, snr_db: float, seed: int = 0) -> dict:
+    """The checkpoint's validation-split scores read whole at ``snr_db`` (misses.py's
+    noise; ``math.inf``: clean) and their :func:`stacked_auroc` with the lines' level and
+    coupling."""
+    import argparse
+
+    import h5py
+    from diagnosis import checkpoint_splits, noisy
+    from misses import split_reader
+
+    from datasets.healthy_reference import stored_config
+    from datasets.store import load_arrays
+    from models.base import Records
+    from sim.analysis import angular_resample
+
+    cnn, rows, data = split_reader(argparse.Namespace(data=data_path, checkpoint=checkpoint,
+                                                      split="val"))
+    records = noisy(Records.from_arrays(data), snr_db, seed + 1, rows)
+    scores, _ = cnn.record_outputs(records)
+    orders = ball_pass_order(stored_config(data_path).base_case()) * np.arange(1, LINES + 1)
+
+    def lines_of(measured, clean):
+        return np.array([line_amplitudes(angular_resample(x, c, data["fs"], SAMPLES_PER_REV)[1],
+                                         orders) for x, c in zip(measured, clean, strict=True)])
+
+    lines = lines_of(records.signals, data["signals"])
+    condition = np.unique(data["operating"], axis=0, return_inverse=True)[1].ravel()
+    train = np.sort(checkpoint_splits(checkpoint, data_path)["train"])
+    with h5py.File(data_path, "r") as f:
+        healthy = train[f["labels/kinds"][:][train].sum(axis=1) == 0]
+        train_operating = np.column_stack([f["operating/input_speed_rpm"][:][healthy],
+                                           f["operating/load_torque"][:][healthy]])
+    reference = np.empty_like(lines)
+    for c in np.unique(condition):
+        at = data["operating"][condition == c][0]
+        row = healthy[np.flatnonzero((train_operating == at).all(axis=1))[0]]
+        clean = load_arrays(data_path, [row])["signals"]
+        reference[condition == c] = lines_of(clean, clean)[0]
+    level = 20.0 * np.log10(np.abs(lines) / np.abs(reference))
+    coupling = phase_coupling(lines) - phase_coupling(reference)
+    features = {"trees on its logit": np.empty((len(rows), 0)),
+                "+ level": np.hstack([level, data["operating"]]),
+                "+ level + coupling": np.hstack([level, coupling.real, coupling.imag,
+                                                 data["operating"]])}
+    return stacked_auroc(scores, features, data["kinds"] > 0.5, seed=seed)
+
+
 def main(argv=None) -> int:
     parser = training_split_arguments(__doc__.splitlines()[0], None, "noise [dB]; default: clean")
+    parser.add_argument("--checkpoint", help="a train.py run's best.pt: stack the lines onto "
+                        "its network's validation scores instead")
     args = parser.parse_args(argv)
+    if args.checkpoint:
+        for name in ("data", "checkpoint"):
+            if not Path(getattr(args, name)).is_file():
+                parser.error(f"--{name} {getattr(args, name)}: no such file")
+        snr = math.inf if args.snr_db is None else args.snr_db
+        scores = network_and_lines(args.data, args.checkpoint, snr)
+        level = "clean" if math.isinf(snr) else f"{snr:g} dB"
+        print(f"validation split, {level}, read whole (AUROC; trees 5-fold cross-validated)"
+              "\n\n| kind | " + " | ".join(STACKED) + " |\n|---|"
+              + "---:|" * len(STACKED))
+        for kind in KINDS:
+            print(f"| {kind} | " + " | ".join(f"{scores[(kind, n)]:.3f}" for n in STACKED)
+                  + " |")
+        return 0
     records = training_split_records(parser, args)
     s = amplitudes(args.data, records, args.snr_db)
     scores = probe({**feature_sets(s, fit_rows(records.size)), "kinds": s["kinds"]})

@@ -75,3 +75,31 @@ def test_main_prints_a_row_per_race(bench, single_fault_dataset, capsys):
     with pytest.raises(SystemExit):
         bench.main(["--data", "missing.h5"])
     assert "--data" in capsys.readouterr().err
+
+
+def test_stacking_finds_what_a_feature_adds_to_the_scores_and_nothing_more(bench):
+    """The network's inner-race score is mostly a nuisance that a feature measures; the
+    outer race's score is all there is. Trees on the logit alone rank as the score does."""
+    rng = np.random.default_rng(0)
+    n = 1000
+    kinds = np.zeros((n, 6), bool)
+    kinds[:, :2] = rng.random((n, 2)) < 0.5
+    hidden = rng.normal(size=n)
+    scores = np.full((n, 6), 0.5)
+    scores[:, 0] = 1 / (1 + np.exp(-(2.0 * kinds[:, 0] - 1.0 + 0.5 * rng.normal(size=n)
+                                     + 3.0 * hidden)))
+    scores[:, 1] = 1 / (1 + np.exp(-(3.0 * kinds[:, 1] - 1.5 + rng.normal(size=n))))
+    features = {"alone": np.empty((n, 0)), "with": np.column_stack(
+        [hidden, rng.normal(size=n)])}
+    auroc = bench.stacked_auroc(scores, features, kinds)
+    assert auroc[("distributed_inner", "with")] > auroc[("distributed_inner", "network")] + 0.1
+    assert abs(auroc[("distributed_inner", "alone")] - auroc[("distributed_inner", "network")]) \
+        < 0.03
+    assert abs(auroc[("distributed_outer", "with")] - auroc[("distributed_outer", "network")]) \
+        < 0.03
+
+
+def test_a_missing_checkpoint_is_refused_before_any_work(bench, single_fault_dataset, capsys):
+    with pytest.raises(SystemExit):
+        bench.main(["--data", str(single_fault_dataset), "--checkpoint", "none.pt"])
+    assert "--checkpoint none.pt: no such file" in capsys.readouterr().err
