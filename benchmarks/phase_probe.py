@@ -84,6 +84,14 @@ def line_amplitudes(y, orders, samples_per_rev: int = SAMPLES_PER_REV) -> np.nda
     return basis @ (w * (y - y.mean())) / w.sum()
 
 
+def record_lines(measured, clean, fs: float, orders) -> np.ndarray:
+    """:func:`line_amplitudes` of an IAS record as measured [rad/s], resampled to the
+    order domain at the angles its clean IAS integrates to (as the data pipeline does)."""
+    from sim.analysis import angular_resample
+
+    return line_amplitudes(angular_resample(measured, clean, fs, SAMPLES_PER_REV)[1], orders)
+
+
 def phase_coupling(z) -> np.ndarray:
     """(n, k - 1) ``z_k conj(z_1 / |z_1|)^k`` for k = 2.. of (n, k) harmonic amplitudes:
     unchanged by a shift of the angle the harmonics go with."""
@@ -97,15 +105,13 @@ def amplitudes(path, records, snr_db: float | None, noise_seed: int = 1) -> dict
     ``kinds``, ``operating`` (n, 2) [rpm, N m] and each record's ``condition`` (an id)."""
     from datasets.healthy_reference import stored_config
     from datasets.torch_dataset import IASDataset
-    from sim.analysis import angular_resample
 
     orders = ball_pass_order(stored_config(path).base_case()) * np.arange(1, LINES + 1)
     ds = IASDataset(path, records, snr_db=snr_db, noise_seed=noise_seed)
     lines = []
     for record in ds.records:
         clean, measured = ds.measured(int(record))
-        lines.append(line_amplitudes(angular_resample(measured, clean, ds.fs,
-                                                      SAMPLES_PER_REV)[1], orders))
+        lines.append(record_lines(measured, clean, ds.fs, orders))
     operating = np.column_stack([ds.table.input_speed_rpm[ds.records],
                                  ds.table.load_torque[ds.records]])
     return {"lines": np.array(lines), "kinds": ds.table.kinds[ds.records] > 0,
@@ -167,7 +173,6 @@ def network_and_lines(data_path, checkpoint, snr_db: float, seed: int = 0) -> di
     from datasets.healthy_reference import stored_config
     from datasets.store import load_arrays
     from models.base import Records
-    from sim.analysis import angular_resample
 
     cnn, rows, data = split_reader(argparse.Namespace(data=data_path, checkpoint=checkpoint,
                                                       split="val"))
@@ -175,11 +180,8 @@ def network_and_lines(data_path, checkpoint, snr_db: float, seed: int = 0) -> di
     scores, _ = cnn.record_outputs(records)
     orders = ball_pass_order(stored_config(data_path).base_case()) * np.arange(1, LINES + 1)
 
-    def lines_of(measured, clean):
-        return np.array([line_amplitudes(angular_resample(x, c, data["fs"], SAMPLES_PER_REV)[1],
-                                         orders) for x, c in zip(measured, clean, strict=True)])
-
-    lines = lines_of(records.signals, data["signals"])
+    lines = np.array([record_lines(x, c, data["fs"], orders)
+                      for x, c in zip(records.signals, data["signals"], strict=True)])
     condition = np.unique(data["operating"], axis=0, return_inverse=True)[1].ravel()
     train = np.sort(checkpoint_splits(checkpoint, data_path)["train"])
     with h5py.File(data_path, "r") as f:
@@ -190,8 +192,8 @@ def network_and_lines(data_path, checkpoint, snr_db: float, seed: int = 0) -> di
     for c in np.unique(condition):
         at = data["operating"][condition == c][0]
         row = healthy[np.flatnonzero((train_operating == at).all(axis=1))[0]]
-        clean = load_arrays(data_path, [row])["signals"]
-        reference[condition == c] = lines_of(clean, clean)[0]
+        clean = load_arrays(data_path, [row])["signals"][0]
+        reference[condition == c] = record_lines(clean, clean, data["fs"], orders)
     level = 20.0 * np.log10(np.abs(lines) / np.abs(reference))
     coupling = phase_coupling(lines) - phase_coupling(reference)
     features = {"trees on its logit": np.empty((len(rows), 0)),
