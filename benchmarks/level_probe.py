@@ -34,7 +34,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 from resolution_probe import (  # noqa: E402
-    KINDS,
+    auroc_table,
     fit_rows,
     probe,
     training_split_arguments,
@@ -112,10 +112,8 @@ def main(argv=None) -> int:
     scores = probe({**feature_sets(s, fit), "kinds": s["kinds"]})
     names = ("relative", "lines", "line residual", "residual")
     snr = "clean" if args.snr_db is None else f"{args.snr_db:g} dB"
-    print(f"{records.size} training-split records, {snr} (fit on 70 %, AUROC on 30 %)\n\n"
-          "| kind | " + " | ".join(names) + " |\n|---|" + "---:|" * len(names))
-    for kind in KINDS:
-        print(f"| {kind} | " + " | ".join(f"{scores[(kind, n)]:.3f}" for n in names) + " |")
+    print(f"{records.size} training-split records, {snr} (fit on 70 %, AUROC on 30 %)\n")
+    print(auroc_table(scores, names))
     return 0
 
 

@@ -51,6 +51,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 from level_probe import healthy_reference  # noqa: E402
 from resolution_probe import (  # noqa: E402
     KINDS,
+    auroc_table,
     fit_rows,
     probe,
     training_split_arguments,
@@ -215,21 +216,15 @@ def main(argv=None) -> int:
         snr = math.inf if args.snr_db is None else args.snr_db
         scores = network_and_lines(args.data, args.checkpoint, snr)
         level = "clean" if math.isinf(snr) else f"{snr:g} dB"
-        print(f"validation split, {level}, read whole (AUROC; trees 5-fold cross-validated)"
-              "\n\n| kind | " + " | ".join(STACKED) + " |\n|---|"
-              + "---:|" * len(STACKED))
-        for kind in KINDS:
-            print(f"| {kind} | " + " | ".join(f"{scores[(kind, n)]:.3f}" for n in STACKED)
-                  + " |")
+        print(f"validation split, {level}, read whole (AUROC; trees 5-fold cross-validated)\n")
+        print(auroc_table(scores, STACKED))
         return 0
     records = training_split_records(parser, args)
     s = amplitudes(args.data, records, args.snr_db)
     scores = probe({**feature_sets(s, fit_rows(records.size)), "kinds": s["kinds"]})
     snr = "clean" if args.snr_db is None else f"{args.snr_db:g} dB"
-    print(f"{records.size} training-split records, {snr} (fit on 70 %, AUROC on 30 %)\n\n"
-          "| kind | " + " | ".join(NAMES) + " |\n|---|" + "---:|" * len(NAMES))
-    for kind in KINDS:
-        print(f"| {kind} | " + " | ".join(f"{scores[(kind, n)]:.3f}" for n in NAMES) + " |")
+    print(f"{records.size} training-split records, {snr} (fit on 70 %, AUROC on 30 %)\n")
+    print(auroc_table(scores, NAMES))
     return 0
 
 

@@ -87,6 +87,15 @@ def probe(features: dict, fit_fraction: float = 0.7, seed: int = 0) -> dict:
     return out
 
 
+def auroc_table(scores: dict, names, headers=None) -> str:
+    """A Markdown table of :func:`probe`'s ``scores``: a row per kind, a column per name
+    (headed by ``headers``, default the names)."""
+    rows = ["| kind | " + " | ".join(headers or names) + " |", "|---|" + "---:|" * len(names)]
+    rows += [f"| {kind} | " + " | ".join(f"{scores[(kind, n)]:.3f}" for n in names) + " |"
+             for kind in KINDS]
+    return "\n".join(rows)
+
+
 def training_split_arguments(description: str, snr_db: float | None, snr_help: str):
     """The parser of a probe that reads the first ``--n`` records of the training split."""
     parser = argparse.ArgumentParser(description=description)
@@ -115,11 +124,9 @@ def main(argv=None) -> int:
     features = spectra(args.data, records, args.snr_db)
     scores = probe(features)
     print(f"{records.size} training-split records at {args.snr_db:g} dB (fit on 70 %, AUROC "
-          "on 30 %)\n\n| kind | segments (0.5 order) | crop, zero-padded | whole record |")
-    print("|---|---:|---:|---:|")
-    for kind in KINDS:
-        print(f"| {kind} | " + " | ".join(f"{scores[(kind, n)]:.3f}"
-                                          for n in ("segments", "crop", "whole")) + " |")
+          "on 30 %)\n")
+    print(auroc_table(scores, ("segments", "crop", "whole"),
+                      ("segments (0.5 order)", "crop, zero-padded", "whole record")))
     return 0
 
 
