@@ -15,7 +15,10 @@ with ``--cnn-whole``, a network that takes any length, such as
 ``--cnn-ensemble-with``, checkpoints of runs on the same split are averaged,
 :mod:`models.cnn_ensemble`), clean and at each
 SNR (white noise at that SNR on the power of each record's IAS
-fluctuation, :func:`datasets.torch_dataset.add_noise`, seeded per record),
+fluctuation, :func:`datasets.torch_dataset.add_noise`, seeded per record; with
+``--noise-on healthy``, on the healthy gearbox's at the record's condition,
+:class:`datasets.noise_floor.NoiseFloor`: a sensor's floor, which does not
+grow with the faults),
 and on the records whose operating conditions lie above the training range
 (a split by operating condition; the methods are refitted on its training
 part, or, with ``--cnn-operating-checkpoint``, the CNN is a ``train.py`` run
@@ -40,6 +43,7 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
+from datasets.noise_floor import NOISE_ON, NoiseFloor  # noqa: E402
 from datasets.splits import split_records  # noqa: E402
 from datasets.store import load_arrays  # noqa: E402
 from datasets.torch_dataset import add_noise  # noqa: E402
@@ -47,12 +51,18 @@ from models.base import Records  # noqa: E402
 from models.metrics import evaluate  # noqa: E402
 
 
-def noisy(records: Records, snr_db: float, seed: int, ids) -> Records:
-    """The records with noise at an SNR; record id i always gets the same noise."""
+def noisy(records: Records, snr_db: float, seed: int, ids, powers=None) -> Records:
+    """The records with noise at an SNR; record id i always gets the same noise.
+
+    ``powers``: (n,) what the SNR is set on for each record [(rad/s)^2]
+    (:class:`datasets.noise_floor.NoiseFloor`); None: each record's own
+    fluctuation power.
+    """
     if math.isinf(snr_db):
         return records
-    signals = np.stack([add_noise(x, snr_db, np.random.default_rng([seed, int(i)]))
-                        for x, i in zip(records.signals, ids, strict=True)])
+    powers = [None] * len(ids) if powers is None else powers
+    signals = np.stack([add_noise(x, snr_db, np.random.default_rng([seed, int(i)]), power)
+                        for x, i, power in zip(records.signals, ids, powers, strict=True)])
     return Records(signals, records.fs, records.operating)
 
 
@@ -132,11 +142,16 @@ def methods(case, args, checkpoints=()):
     return {name: every[name] for name in args.methods}
 
 
-def run_split(data, train, test, args, snrs, label, checkpoints=(), val=None):
+def run_split(data, train, test, args, snrs, label, checkpoints=(), val=None, powers=None):
     """Rows of every method on one split; ``checkpoints``: the CNN's (several: an
     ensemble); ``val``: the validation ids of their run, on which ``--cnn-tune-snr``
-    re-tunes the CNN's thresholds."""
+    re-tunes the CNN's thresholds; ``powers``: every record's noise power
+    (``--noise-on healthy``), None: each record's own."""
     rows = []
+
+    def power(ids):
+        return None if powers is None else powers[ids]
+
     tune_on = val if checkpoints and args.cnn_tune_snr is not None else None
     tuned_on = ("fit" if not checkpoints else "train.py (validation crops)" if tune_on is None
                 else f"validation at {args.cnn_tune_snr} dB, read as scored")
@@ -147,18 +162,20 @@ def run_split(data, train, test, args, snrs, label, checkpoints=(), val=None):
                         "contributions": data["contributions"][train]})
         elif tune_on is not None:  # the validation split, noise of another stream than test's
             val = noisy(Records.from_arrays(data, tune_on), args.cnn_tune_snr, args.seed + 2,
-                        tune_on)
+                        tune_on, power(tune_on))
             method.tune_thresholds(val, {"kinds": data["kinds"][tune_on]})
             print(f"  {label:9s} cnn thresholds re-tuned on {len(tune_on)} validation records "
                   f"at {args.cnn_tune_snr} dB: "
                   + " ".join(f"{t:.3f}" for t in method.thresholds_), flush=True)
         for snr in snrs:
-            records = noisy(Records.from_arrays(data, test), snr, args.seed + 1, test)
+            records = noisy(Records.from_arrays(data, test), snr, args.seed + 1, test,
+                            power(test))
             start = time.perf_counter()
             diagnosis = method.predict(records)
             seconds = (time.perf_counter() - start) / max(len(test), 1)
             scores = evaluate(diagnosis, data["kinds"][test], data["contributions"][test])
             rows.append({"split": label, "method": name, "snr_db": snr,
+                         "noise_on": args.noise_on,
                          "exact_match": scores["exact_match"], "macro_f1": scores["macro_f1"],
                          "contribution_mae": scores["contribution_mae"],
                          "contribution_mae_right": scores["contribution_mae_right"],
@@ -176,10 +193,17 @@ def run_split(data, train, test, args, snrs, label, checkpoints=(), val=None):
     return rows
 
 
+def snr_heading(rows) -> str:
+    """What the rows' SNRs are in: dB re each record's power, or re the healthy gearbox's."""
+    on_healthy = rows and rows[0].get("noise_on") == "healthy"
+    return "SNR [dB re the healthy gearbox]" if on_healthy else "SNR [dB]"
+
+
 def table(rows) -> str:
     scored = "validation" if rows and rows[0].get("scored_on") == "validation" else "test"
-    lines = ["| split | method | SNR [dB] | exact match | macro-F1 | contribution MAE | "
-             f"ms / record | {scored} records |", "|---|---|---:|---:|---:|---:|---:|---:|"]
+    lines = [f"| split | method | {snr_heading(rows)} | exact match | macro-F1 | "
+             f"contribution MAE | ms / record | {scored} records |",
+             "|---|---|---:|---:|---:|---:|---:|---:|"]
     for r in rows:
         snr = "clean" if math.isinf(r["snr_db"]) else f"{r['snr_db']:g}"
         lines.append(f"| {r['split']} | {r['method']} | {snr} | {r['exact_match']:.3f} | "
@@ -203,7 +227,7 @@ def figure(rows, path: Path) -> None:
         line, = ax.plot([s for s, _ in finite], [a for _, a in finite], "o-", label=name)
         if clean:
             ax.axhline(clean[0], color=line.get_color(), ls=":", lw=1)
-    ax.set_xlabel("SNR [dB] (dotted: clean)")
+    ax.set_xlabel(f"{snr_heading(rows)} (dotted: clean)")
     ax.set_ylabel("compound-type exact-match accuracy")
     ax.set_ylim(0, 1.02)
     ax.grid(alpha=0.3)
@@ -246,6 +270,10 @@ def main(argv=None) -> int:
                              "their test splits (fitting the baselines on the training "
                              "splits): to choose --cnn-hop or --cnn-whole without the test "
                              "split")
+    parser.add_argument("--noise-on", choices=NOISE_ON, default="record",
+                        help="what each SNR is set on: each record's own IAS fluctuation "
+                             "power (default), or the healthy gearbox's at the record's "
+                             "condition, simulated from the file's config (a sensor's floor)")
     parser.add_argument("--snr", nargs="+", type=float,
                         default=[math.inf, 10.0, 0.0, -5.0])
     parser.add_argument("--fractions", nargs=3, type=float, default=[0.7, 0.0, 0.3],
@@ -293,6 +321,8 @@ def main(argv=None) -> int:
     except ValueError as err:
         parser.error(str(err))
     data = load_arrays(args.data[0])
+    powers = (NoiseFloor.of_file(args.data[0]).at(data["operating"])
+              if args.noise_on == "healthy" else None)
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     frac = tuple(args.fractions)
@@ -307,7 +337,8 @@ def main(argv=None) -> int:
               f"{'validation' if args.on_validation else 'test'}")
         record_cnn = [args.cnn_checkpoint, *args.cnn_ensemble_with] if args.cnn_checkpoint \
             else []
-        rows += run_split(data, train, test, args, args.snr, "record", record_cnn, split["val"])
+        rows += run_split(data, train, test, args, args.snr, "record", record_cnn, split["val"],
+                          powers)
     if not args.no_operating_split and (args.cnn_operating_checkpoint
                                         or not args.on_validation):
         if by_op is None:
@@ -317,7 +348,7 @@ def main(argv=None) -> int:
             operating_cnn = [args.cnn_operating_checkpoint] if args.cnn_operating_checkpoint \
                 else []
             rows += run_split(data, train, test, args, [math.inf], "operating", operating_cnn,
-                              by_op["val"])
+                              by_op["val"], powers)
     text = table(rows)
     (out / "results.md").write_text(text + "\n")
     (out / "results.json").write_text(json.dumps(rows, indent=1, default=str))

@@ -1,4 +1,4 @@
-"""What a trained CNN gets wrong, by fault kind, and the race wavinesses it misses by order.
+"""What a trained CNN gets wrong, by fault kind: wavinesses missed by order, spalls by size.
 
 Run ``python benchmarks/misses.py --data data/benchmark.h5 --checkpoint
 outputs/benchmark/train/checkpoints/best.pt [--split val] [--snr inf 0]``.
@@ -7,11 +7,14 @@ Scores the checkpoint's network on its ``train.py`` run's validation split
 (default; ``--split test`` for the test split, once the network is chosen)
 as ``benchmarks/diagnosis.py --cnn-whole`` reads it (each whole record at
 once, the checkpoint's thresholds), clean and at each ``--snr``, with the
-noise ``diagnosis.py`` adds. Printed per SNR: the exact match, the records
+noise ``diagnosis.py`` adds (``--noise-on healthy``: on the healthy gearbox's
+fluctuation power, as ``diagnosis.py``'s option). Printed per SNR: the exact match, the records
 wrong only through the race wavinesses, and per kind the faults missed and
-the false alarms; for each distributed kind, the share missed by waviness
-order and the median amplitude [um] of the missed and of the found ones.
-``--out`` also writes the figures as JSON.
+the false alarms, each counted by the other kinds in the records they fell
+in; for each distributed kind, the share missed by waviness order and the
+median amplitude [um] of the missed and of the found ones; for each localized
+kind, the median width, depth and contribution of the missed and of the
+found spalls. ``--out`` also writes the figures as JSON.
 """
 
 from __future__ import annotations
@@ -30,41 +33,61 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 from diagnosis import checkpoint_splits, noisy  # noqa: E402
 
+from datasets.noise_floor import NOISE_ON, NoiseFloor  # noqa: E402
 from sim import FAULT_KINDS  # noqa: E402
 
 DISTRIBUTED = [k for k, kind in enumerate(FAULT_KINDS) if kind.startswith("distributed")]
 RACES = [k for k in DISTRIBUTED if FAULT_KINDS[k] != "distributed_ball"]
 
 
-def misses(truth, predicted, order, amplitude) -> dict:
+LABELS = ("order", "amplitude", "width", "depth", "contributions")
+
+
+def misses(truth, predicted, labels) -> dict:
     """Errors of predicted kinds against the truth, (n, 6) bool each.
 
-    ``order`` and ``amplitude`` [m] are (n, 6), the waviness of each record's
-    distributed faults (NaN where a kind is absent or localized). Returns the
-    exact match, ``race_only`` (records wrong through race wavinesses alone)
-    and, per kind, ``faults``, ``missed``, ``false_alarms``; for distributed
-    kinds also ``by_order`` ({order: [missed, faults]}) and the median
-    amplitude [m] of the missed (``missed_amplitude``) and found ones.
+    ``labels`` maps each name of :data:`LABELS` to the records' (n, 6) array
+    of that label (``datasets``' schema: NaN where a kind is absent or does
+    not have it): the waviness ``order`` and ``amplitude`` [m] of the
+    distributed faults, the spalls' ``width`` and ``depth`` [m], and every
+    fault's ``contributions``. Returns the exact match, ``race_only`` (records
+    wrong through race wavinesses alone) and, per kind, ``faults``,
+    ``missed``, ``missed_beside`` ({other kind: [missed, faults]} over the
+    records that also hold that kind), ``false_alarms`` and
+    ``false_alarms_beside`` (how many of them fell in records holding each
+    other kind); for
+    distributed kinds also ``by_order`` ({order: [missed, faults]}) and the
+    median amplitude [m] of the missed (``missed_amplitude``) and found ones;
+    for localized kinds the medians of the missed and found spalls' width
+    and depth [m], and for every kind of their contribution.
     """
     truth, predicted = np.asarray(truth, bool), np.asarray(predicted, bool)
+    labels = {name: np.asarray(labels[name], float) for name in LABELS}
     wrong = truth != predicted
     others = [k for k in range(len(FAULT_KINDS)) if k not in RACES]
     out = {"records": int(len(truth)), "exact_match": float(1.0 - wrong.any(1).mean()),
            "race_only": int((wrong[:, RACES].any(1) & ~wrong[:, others].any(1)).sum()),
            "per_kind": {}}
     for k, kind in enumerate(FAULT_KINDS):
-        missed = truth[:, k] & ~predicted[:, k]
+        missed, found = truth[:, k] & ~predicted[:, k], truth[:, k] & predicted[:, k]
+        false_alarm = ~truth[:, k] & predicted[:, k]
+        besides = [(j, other) for j, other in enumerate(FAULT_KINDS) if j != k]
         row = {"faults": int(truth[:, k].sum()), "missed": int(missed.sum()),
-               "false_alarms": int((~truth[:, k] & predicted[:, k]).sum())}
+               "false_alarms": int(false_alarm.sum()),
+               "missed_beside": {other: [int((missed & truth[:, j]).sum()),
+                                         int((truth[:, k] & truth[:, j]).sum())]
+                                 for j, other in besides},
+               "false_alarms_beside": {other: int((false_alarm & truth[:, j]).sum())
+                                       for j, other in besides}}
+        names = ("amplitude",) if k in DISTRIBUTED else ("width", "depth")
+        for name in (*names, "contributions"):
+            row[f"missed_{name}"] = _median(labels[name][missed, k])
+            row[f"found_{name}"] = _median(labels[name][found, k])
         if k in DISTRIBUTED:
-            orders = np.asarray(order)[:, k]
-            amp = np.asarray(amplitude)[:, k]
-            found = truth[:, k] & predicted[:, k]
+            orders = labels["order"][:, k]
             row["by_order"] = {int(o): [int((missed & (orders == o)).sum()),
                                         int((truth[:, k] & (orders == o)).sum())]
                                for o in np.unique(orders[truth[:, k] & np.isfinite(orders)])}
-            row["missed_amplitude"] = _median(amp[missed])
-            row["found_amplitude"] = _median(amp[found])
         out["per_kind"][kind] = row
     return out
 
@@ -80,6 +103,16 @@ def _um(metres: float | None) -> str:
     return "-" if metres is None else f"{metres * 1e6:.2f} um"
 
 
+def _spall(row: dict, which: str) -> str:
+    """A spall group's median width, depth and contribution, as text."""
+    width, depth = row[f"{which}_width"], row[f"{which}_depth"]
+    share = row[f"{which}_contributions"]
+    if width is None:
+        return "-"
+    return (f"{width * 1e3:.2f} mm x {depth * 1e6:.1f} um, contribution "
+            + ("-" if share is None else f"{share:.2f}"))
+
+
 def report(result: dict, snr_db: float) -> str:
     """One SNR's figures as text."""
     snr = "clean" if math.isinf(snr_db) else f"{snr_db:g} dB"
@@ -93,6 +126,16 @@ def report(result: dict, snr_db: float) -> str:
                                                      in row["by_order"].items())
                      + "; amplitude missed " + _um(row["missed_amplitude"]) + ", found "
                      + _um(row["found_amplitude"]))
+        elif "missed_width" in row and row["missed"]:
+            line += ("; missed " + _spall(row, "missed") + ", found " + _spall(row, "found"))
+        beside = {other: f"{m}/{n}" for other, (m, n) in row["missed_beside"].items() if m}
+        if beside:
+            line += ("; missed beside " + ", ".join(f"{other} {n}" for other, n
+                                                    in beside.items()))
+        beside = {other: n for other, n in row["false_alarms_beside"].items() if n}
+        if beside:
+            line += ("; false alarms beside " + ", ".join(f"{other} {n}" for other, n
+                                                          in beside.items()))
         lines.append(line)
     return "\n".join(lines)
 
@@ -145,20 +188,25 @@ def write_json(path: Path | None, payload: dict) -> None:
 
 
 def main(argv=None) -> int:
-    args = parse_checkpoint_arguments(checkpoint_parser(__doc__.splitlines()[0]), argv)
+    parser = checkpoint_parser(__doc__.splitlines()[0])
+    parser.add_argument("--noise-on", choices=NOISE_ON, default="record",
+                        help="what each SNR is set on, as diagnosis.py's --noise-on")
+    args = parse_checkpoint_arguments(parser, argv)
 
     from models.base import Records
 
     cnn, rows, data = split_reader(args)
+    powers = (NoiseFloor.of_file(args.data).at(data["operating"])
+              if args.noise_on == "healthy" else None)
     with h5py.File(args.data, "r") as f:
-        order, amplitude = (f[f"labels/{name}"][:][rows] for name in ("order", "amplitude"))
+        labels = {name: f[f"labels/{name}"][:][rows] for name in LABELS}
     results = {}
     for snr in args.snr:
-        records = noisy(Records.from_arrays(data), snr, args.seed + 1, rows)
-        result = misses(data["kinds"], cnn.predict(records).kinds, order, amplitude)
+        records = noisy(Records.from_arrays(data), snr, args.seed + 1, rows, powers)
+        result = misses(data["kinds"], cnn.predict(records).kinds, labels)
         results[snr_key(snr)] = result
         print(report(result, snr), flush=True)
-    write_json(args.out, {"split": args.split, "by_snr_db": results})
+    write_json(args.out, {"split": args.split, "noise_on": args.noise_on, "by_snr_db": results})
     return 0
 
 

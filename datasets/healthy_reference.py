@@ -61,6 +61,19 @@ def stored_config(path):
         return load_config(yaml.safe_load(f.attrs["config"]))
 
 
+def healthy_ias(config, input_speed_rpm: float, load_torque: float) -> tuple[np.ndarray, float]:
+    """The healthy gearbox of a :class:`datasets.schema.GenerateConfig` at one condition:
+    its carrier IAS record [rad/s], as the generator stores one, and its sampling rate [Hz]."""
+    import sim
+
+    from .sampling import RecordSpec
+
+    operating = sim.Operating(input_speed_rpm=float(input_speed_rpm),
+                              load_torque=float(load_torque))
+    case = RecordSpec(index=0, operating=operating, faults=()).case(config)
+    return sim.simulate(case).carrier_ias, case.signal.fs
+
+
 def prepare_signal(ias, fs: float, order_domain: bool, samples_per_rev: int) -> np.ndarray:
     """A clean IAS record [rad/s] as the data pipeline prepares it for its spectrum."""
     if not order_domain:
@@ -195,19 +208,12 @@ class HealthyReference:
                  samples_per_rev: int) -> HealthyReference:
         """Simulate the healthy gearbox of a :class:`datasets.schema.GenerateConfig` at each
         of ``conditions`` ((m, 2) [rpm], [N m]) and take its spectrum."""
-        import sim
-
-        from .sampling import RecordSpec
-
         spec = check_record_spectrum(record_spectrum)
         conditions = np.asarray(conditions, np.float64).reshape(-1, 2)
         spectra = []
         for speed, load in conditions:
-            case = RecordSpec(index=0, operating=sim.Operating(input_speed_rpm=float(speed),
-                                                               load_torque=float(load)),
-                              faults=()).case(config)
-            x = prepare_signal(sim.simulate(case).carrier_ias, case.signal.fs, order_domain,
-                               samples_per_rev)
+            ias, fs = healthy_ias(config, speed, load)
+            x = prepare_signal(ias, fs, order_domain, samples_per_rev)
             if x.size > spec["nfft"]:
                 raise ValueError(f"record_spectrum.nfft = {spec['nfft']}: the healthy record "
                                  f"at ({speed:g} rpm, {load:g} N m) spans {x.size} samples; "

@@ -100,14 +100,22 @@ def _check_snr(snr_db):
                      "[low, high] of them with low <= high, or None (clean)")
 
 
-def add_noise(clean, snr_db: float, rng: np.random.Generator) -> np.ndarray:
-    """The signal plus white Gaussian noise at an SNR on its fluctuation's power.
+def add_noise(clean, snr_db: float, rng: np.random.Generator, power=None) -> np.ndarray:
+    """The signal plus white Gaussian noise at an SNR.
 
-    ``SNR = mean((x - mean(x))^2) / sigma^2``, per record (last axis), in dB.
+    ``SNR = P / sigma^2`` in dB, per record (last axis). ``P`` is ``power``
+    [signal units^2], broadcast against the records (e.g. the healthy
+    gearbox's fluctuation power at each record's condition,
+    :class:`datasets.noise_floor.NoiseFloor`), or, when None, each record's
+    own fluctuation power ``mean((x - mean(x))^2)``.
     """
     clean = np.asarray(clean, dtype=np.float64)
-    fluct = clean - clean.mean(axis=-1, keepdims=True)
-    sigma = np.sqrt(np.mean(fluct * fluct, axis=-1, keepdims=True) / 10 ** (snr_db / 10))
+    if power is None:
+        fluct = clean - clean.mean(axis=-1, keepdims=True)
+        power = np.mean(fluct * fluct, axis=-1, keepdims=True)
+    else:
+        power = np.asarray(power, dtype=np.float64)[..., None]
+    sigma = np.sqrt(power / 10 ** (snr_db / 10))
     return clean + sigma * rng.standard_normal(clean.shape)
 
 

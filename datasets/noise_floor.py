@@ -1,0 +1,96 @@
+"""Noise at a sensor's floor: the healthy gearbox's IAS fluctuation power at each condition.
+
+:func:`datasets.torch_dataset.add_noise` sets white noise at an SNR on each
+record's own fluctuation power, as the bearing-diagnosis literature does.
+That noise grows with the faults a record holds: an inner-race spall raises a
+benchmark record's fluctuation power by a median of 24 dB over the healthy
+gearbox's at its condition (race wavinesses by 2-4 dB), so at "0 dB" the
+faults beside a spall sit under noise 24 dB stronger than the same faults
+alone. A sensor's noise (an encoder's quantisation and jitter) does not
+depend on the faults. :class:`NoiseFloor` gives the power to set the SNR on
+instead, the same for every record at a condition: the variance of the
+healthy gearbox's carrier IAS there, simulated from the data file's stored
+config as :mod:`datasets.healthy_reference` simulates its baseline (no record
+is read, so no split's labels or signals enter it).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from .healthy_reference import MAX_CONDITIONS, healthy_ias, stored_config
+
+NOISE_ON = ("record", "healthy")
+"""What an SNR is set on: each record's own fluctuation power, or :class:`NoiseFloor`'s."""
+
+
+@dataclass(frozen=True)
+class NoiseFloor:
+    """The healthy gearbox's IAS fluctuation power at each operating condition.
+
+    Parameters
+    ----------
+    conditions : array_like
+        (m, 2) input speed [rpm] and load torque [N m] of each condition.
+    powers : array_like
+        (m,) the healthy carrier IAS's variance there [(rad/s)^2].
+    """
+
+    conditions: np.ndarray
+    powers: np.ndarray
+
+    def __post_init__(self):
+        conditions = np.asarray(self.conditions, np.float64).reshape(-1, 2)
+        powers = np.asarray(self.powers, np.float64).reshape(-1)
+        if powers.shape != (len(conditions),) or not np.all(powers > 0):
+            raise ValueError(f"noise floor: {powers.size} powers for {len(conditions)} "
+                             "conditions; accepted one positive power [(rad/s)^2] each")
+        object.__setattr__(self, "conditions", conditions)
+        object.__setattr__(self, "powers", powers)
+
+    @classmethod
+    def of_file(cls, path) -> NoiseFloor:
+        """Simulate the healthy gearbox of a data file's stored config at every condition
+        its records hold.
+
+        Raises
+        ------
+        ValueError
+            For more than :data:`datasets.healthy_reference.MAX_CONDITIONS`
+            conditions (draw them on a grid: ``operating.levels > 0``).
+        """
+        from .splits import open_file
+
+        with open_file(Path(path)) as f:
+            conditions = np.unique(np.column_stack(
+                [f["operating/input_speed_rpm"][:], f["operating/load_torque"][:]]), axis=0)
+        if len(conditions) > MAX_CONDITIONS:
+            raise ValueError(f"noise floor: {path} holds {len(conditions)} operating "
+                             f"conditions; accepted at most {MAX_CONDITIONS} (draw them on a "
+                             "grid: operating.levels > 0)")
+        config = stored_config(path)
+        powers = [np.var(np.asarray(healthy_ias(config, speed, load)[0], np.float64))
+                  for speed, load in conditions]
+        return cls(conditions, powers)
+
+    def at(self, operating) -> np.ndarray:
+        """The power [(rad/s)^2] at each record's condition, (n,) for ``operating`` (n, 2).
+
+        Raises
+        ------
+        ValueError
+            For a condition the floor does not hold, naming it.
+        """
+        operating = np.asarray(operating, np.float64).reshape(-1, 2)
+        same = np.all(np.isclose(operating[:, None, :], self.conditions[None, :, :],
+                                 rtol=1e-9, atol=1e-9), axis=2)
+        missing = np.flatnonzero(~same.any(axis=1))
+        if missing.size:
+            speed, load = operating[missing[0]]
+            raise ValueError(f"operating condition ({speed:g} rpm, {load:g} N m): the noise "
+                             f"floor holds none; accepted one of its {len(self.conditions)} "
+                             "conditions (NoiseFloor.of_file of the records' own file)")
+        return self.powers[same.argmax(axis=1)]
