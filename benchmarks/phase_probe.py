@@ -18,7 +18,8 @@ On the first ``--n`` records of the benchmark run's **training** split only
 (``train.py``'s split, seed 0), with the noise of the data pipeline
 (``IASDataset``, noise seed 1), each whole record in the order domain (1024
 samples per carrier revolution), the complex amplitude of the first
-:data:`LINES` harmonics of the ball-pass order under a Hann window.
+``--lines`` (default :data:`LINES`) harmonics of the ball-pass order under a
+Hann window.
 Gradient-boosted trees (fit on the first 70 %, AUROC on the rest) on three
 feature sets, each against the healthy records' mean at the record's
 condition (fit rows only), with the speed and the load:
@@ -27,6 +28,10 @@ condition (fit rows only), with the speed and the load:
 - ``level + coupling``: and their phase coupling (real and imaginary parts);
 - ``level + absolute phase``: and the complex amplitudes themselves
   (possible in simulation only).
+
+``--beside KIND`` fits and scores on the records that hold ``KIND`` only
+(e.g. ``localized_inner``: an inner-race spall, whose lines fall on the same
+orders).
 
 With ``--checkpoint RUN/checkpoints/best.pt`` it asks instead whether the
 lines add anything to a trained network: on that run's **validation** split,
@@ -57,6 +62,8 @@ from resolution_probe import (  # noqa: E402
     training_split_arguments,
     training_split_records,
 )
+
+from sim import FAULT_KINDS  # noqa: E402
 
 SAMPLES_PER_REV = 1024
 LINES = 6
@@ -101,13 +108,14 @@ def phase_coupling(z) -> np.ndarray:
     return z[:, 1:] * np.conj(u) ** np.arange(2, z.shape[1] + 1)
 
 
-def amplitudes(path, records, snr_db: float | None, noise_seed: int = 1) -> dict:
-    """``lines`` (n, LINES) complex amplitudes of each record's ball-pass harmonics,
+def amplitudes(path, records, snr_db: float | None, noise_seed: int = 1,
+               lines: int = LINES) -> dict:
+    """``lines`` (n, ``lines``) complex amplitudes of each record's ball-pass harmonics,
     ``kinds``, ``operating`` (n, 2) [rpm, N m] and each record's ``condition`` (an id)."""
     from datasets.healthy_reference import stored_config
     from datasets.torch_dataset import IASDataset
 
-    orders = ball_pass_order(stored_config(path).base_case()) * np.arange(1, LINES + 1)
+    orders = ball_pass_order(stored_config(path).base_case()) * np.arange(1, lines + 1)
     ds = IASDataset(path, records, snr_db=snr_db, noise_seed=noise_seed)
     lines = []
     for record in ds.records:
@@ -208,7 +216,14 @@ def main(argv=None) -> int:
     parser = training_split_arguments(__doc__.splitlines()[0], None, "noise [dB]; default: clean")
     parser.add_argument("--checkpoint", help="a train.py run's best.pt: stack the lines onto "
                         "its network's validation scores instead")
+    parser.add_argument("--lines", type=int, default=LINES,
+                        help="ball-pass harmonics read (without --checkpoint)")
+    parser.add_argument("--beside", choices=FAULT_KINDS,
+                        help="fit and score on the records holding this kind only (the "
+                             "references still from all fit rows; without --checkpoint)")
     args = parser.parse_args(argv)
+    if args.lines < 2:
+        parser.error(f"--lines {args.lines}: accepted at least 2 (the coupling needs two)")
     if args.checkpoint:
         for name in ("data", "checkpoint"):
             if not Path(getattr(args, name)).is_file():
@@ -220,10 +235,17 @@ def main(argv=None) -> int:
         print(auroc_table(scores, STACKED))
         return 0
     records = training_split_records(parser, args)
-    s = amplitudes(args.data, records, args.snr_db)
-    scores = probe({**feature_sets(s, fit_rows(records.size)), "kinds": s["kinds"]})
+    s = amplitudes(args.data, records, args.snr_db, lines=args.lines)
+    features = {**feature_sets(s, fit_rows(records.size)), "kinds": s["kinds"]}
+    where = ""
+    if args.beside:
+        rows = s["kinds"][:, FAULT_KINDS.index(args.beside)]
+        features = {name: values[rows] for name, values in features.items()}
+        where = f", {rows.sum()} of them holding {args.beside}"
+    scores = probe(features)
     snr = "clean" if args.snr_db is None else f"{args.snr_db:g} dB"
-    print(f"{records.size} training-split records, {snr} (fit on 70 %, AUROC on 30 %)\n")
+    print(f"{records.size} training-split records{where}, {snr}, {args.lines} lines (fit on "
+          "70 %, AUROC on 30 %)\n")
     print(auroc_table(scores, NAMES))
     return 0
 

@@ -70,3 +70,26 @@ def test_bad_input_is_refused_with_the_field_named(floor):
         NoiseFloor([[600.0, 20.0]], [0.0])
     with pytest.raises(ValueError, match="accepted one positive power"):
         NoiseFloor([[600.0, 20.0], [800.0, 20.0]], [1.0])
+
+
+def test_fault_power_reads_each_kinds_rise_over_the_floor(single_fault_dataset, floor):
+    """benchmarks/fault_power.py: a healthy record sits at 0 dB, a record scaled by g
+    around its mean at 20 log10 g; per kind, only the records with that fault alone."""
+    bench = load_benchmark("fault_power")
+    data = load_arrays(single_fault_dataset)
+    signals = data["signals"].astype(np.float64)
+    healthy = np.flatnonzero(data["kinds"].sum(axis=1) == 0)
+    rise = bench.power_over_floor(signals[healthy], data["operating"][healthy], floor)
+    np.testing.assert_allclose(rise, 0.0, atol=1e-4)
+    mean = signals[healthy].mean(axis=1, keepdims=True)
+    scaled = mean + 3.0 * (signals[healthy] - mean)
+    np.testing.assert_allclose(bench.power_over_floor(scaled, data["operating"][healthy], floor),
+                               20 * np.log10(3.0), atol=1e-4)
+    kinds = np.array([[0, 0, 0, 1, 0, 0], [0, 0, 0, 1, 0, 0], [0, 0, 0, 1, 1, 0],
+                      [1, 0, 0, 0, 0, 0], [0, 0, 0, 0, 0, 0]])
+    result = bench.by_kind(np.array([20.0, 30.0, 99.0, 4.0, 0.0]), kinds)
+    assert result["localized_inner"]["records"] == 2          # not the compound
+    assert result["localized_inner"]["median"] == pytest.approx(25.0)
+    assert result["distributed_inner"] == {"records": 1, "median": 4.0, "p10": 4.0, "p90": 4.0}
+    assert result["localized_outer"]["records"] == 0
+    assert result["localized_outer"]["median"] is None

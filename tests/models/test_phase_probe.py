@@ -103,3 +103,38 @@ def test_a_missing_checkpoint_is_refused_before_any_work(bench, single_fault_dat
     with pytest.raises(SystemExit):
         bench.main(["--data", str(single_fault_dataset), "--checkpoint", "none.pt"])
     assert "--checkpoint none.pt: no such file" in capsys.readouterr().err
+
+
+def test_beside_fits_and_scores_only_the_records_holding_that_kind(bench, single_fault_dataset,
+                                                                   capsys, monkeypatch):
+    """--beside localized_inner: the probe sees the inner-spall records only, where a line
+    level tells the inner-race waviness (AUROC 1), while the references still come from
+    the healthy fit rows; --lines reaches amplitudes."""
+    n, rng = 400, np.random.default_rng(0)
+    kinds = np.zeros((n, 6), bool)
+    kinds[n // 4:, 3] = True                                   # a quarter healthy
+    kinds[n // 4:, 0] = rng.random(n - n // 4) < 0.5
+    kinds[n // 4:, 1] = rng.random(n - n // 4) < 0.5
+    z = 1.0 + 0.1 * rng.standard_normal((n, 9)) + 0j
+    z[kinds[:, 0], 2] *= 3.0                                   # the third line: 9.5 dB up
+    z[kinds[:, 1], 4] *= 3.0
+    seen = {}
+
+    def fake_amplitudes(path, records, snr_db, noise_seed=1, lines=6):
+        seen["lines"] = lines
+        return {"lines": z[:, :lines], "kinds": kinds,
+                "operating": np.tile([600.0, 20.0], (n, 1)), "condition": np.zeros(n, int)}
+
+    monkeypatch.setattr(bench, "amplitudes", fake_amplitudes)
+    monkeypatch.setattr(bench, "training_split_records", lambda parser, args: np.arange(n))
+    assert bench.main(["--data", str(single_fault_dataset), "--lines", "9",
+                       "--beside", "localized_inner"]) == 0
+    out = capsys.readouterr().out
+    assert seen["lines"] == 9
+    assert out.startswith(f"{n} training-split records, {n - n // 4} of them holding "
+                          "localized_inner, clean, 9 lines")
+    inner = next(line for line in out.splitlines() if line.startswith("| distributed_inner"))
+    assert [float(v) for v in inner.strip("|").split("|")[1:]] == [1.0, 1.0, 1.0]
+    with pytest.raises(SystemExit):
+        bench.main(["--data", str(single_fault_dataset), "--lines", "1"])
+    assert "--lines 1: accepted at least 2" in capsys.readouterr().err
