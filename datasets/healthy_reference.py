@@ -61,6 +61,28 @@ def stored_config(path):
         return load_config(yaml.safe_load(f.attrs["config"]))
 
 
+def file_conditions(path, field: str = "healthy_reference") -> np.ndarray:
+    """(m, 2) the distinct input speeds [rpm] and load torques [N m] a data file's records
+    hold.
+
+    Raises
+    ------
+    ValueError
+        For more than :data:`MAX_CONDITIONS` (conditions drawn on a grid,
+        ``operating.levels > 0``, keep them few), naming ``field``.
+    """
+    from .splits import open_file
+
+    with open_file(Path(path)) as f:
+        conditions = np.unique(np.column_stack(
+            [f["operating/input_speed_rpm"][:], f["operating/load_torque"][:]]), axis=0)
+    if len(conditions) > MAX_CONDITIONS:
+        raise ValueError(f"{field}: {path} holds {len(conditions)} operating conditions; "
+                         f"accepted at most {MAX_CONDITIONS} (draw them on a grid: "
+                         "operating.levels > 0)")
+    return conditions
+
+
 def healthy_ias(config, input_speed_rpm: float, load_torque: float) -> tuple[np.ndarray, float]:
     """The healthy gearbox of a :class:`datasets.schema.GenerateConfig` at one condition:
     its carrier IAS record [rad/s], as the generator stores one, and its sampling rate [Hz]."""
@@ -236,21 +258,11 @@ class HealthyReference:
             For more than :data:`MAX_CONDITIONS` distinct conditions (operating
             conditions drawn on a grid, ``operating.levels > 0``, keep them few).
         """
-        from .splits import open_file
-
         parts = []
         single = isinstance(paths, str) or hasattr(paths, "__fspath__")
         for path in [Path(p) for p in ([paths] if single else paths)]:
-            with open_file(path) as f:
-                conditions = np.unique(np.column_stack(
-                    [f["operating/input_speed_rpm"][:], f["operating/load_torque"][:]]), axis=0)
-            config = stored_config(path)
-            if len(conditions) > MAX_CONDITIONS:
-                raise ValueError(f"healthy_reference: {path} holds {len(conditions)} operating "
-                                 f"conditions; accepted at most {MAX_CONDITIONS} (draw them on "
-                                 "a grid: operating.levels > 0)")
-            parts.append(cls.simulate(config, conditions, record_spectrum, order_domain,
-                                      samples_per_rev))
+            parts.append(cls.simulate(stored_config(path), file_conditions(path),
+                                      record_spectrum, order_domain, samples_per_rev))
         if len(parts) == 1:
             return parts[0]
         conditions, spectra = [], []

@@ -17,11 +17,10 @@ is read, so no split's labels or signals enter it).
 from __future__ import annotations
 
 from dataclasses import dataclass
-from pathlib import Path
 
 import numpy as np
 
-from .healthy_reference import MAX_CONDITIONS, healthy_ias, stored_config
+from .healthy_reference import file_conditions, healthy_ias, stored_config
 
 NOISE_ON = ("record", "healthy")
 """What an SNR is set on: each record's own fluctuation power, or :class:`NoiseFloor`'s."""
@@ -62,15 +61,7 @@ class NoiseFloor:
             For more than :data:`datasets.healthy_reference.MAX_CONDITIONS`
             conditions (draw them on a grid: ``operating.levels > 0``).
         """
-        from .splits import open_file
-
-        with open_file(Path(path)) as f:
-            conditions = np.unique(np.column_stack(
-                [f["operating/input_speed_rpm"][:], f["operating/load_torque"][:]]), axis=0)
-        if len(conditions) > MAX_CONDITIONS:
-            raise ValueError(f"noise floor: {path} holds {len(conditions)} operating "
-                             f"conditions; accepted at most {MAX_CONDITIONS} (draw them on a "
-                             "grid: operating.levels > 0)")
+        conditions = file_conditions(path, "noise floor")
         config = stored_config(path)
         powers = [np.var(np.asarray(healthy_ias(config, speed, load)[0], np.float64))
                   for speed, load in conditions]
