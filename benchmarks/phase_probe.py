@@ -31,7 +31,7 @@ condition (fit rows only), with the speed and the load:
 
 ``--beside KIND`` fits and scores on the records that hold ``KIND`` only
 (e.g. ``localized_inner``: an inner-race spall, whose lines fall on the same
-orders).
+orders), ``--without KIND`` on the others.
 
 With ``--checkpoint RUN/checkpoints/best.pt`` it asks instead whether the
 lines add anything to a trained network: on that run's **validation** split,
@@ -218,9 +218,12 @@ def main(argv=None) -> int:
                         "its network's validation scores instead")
     parser.add_argument("--lines", type=int, default=LINES,
                         help="ball-pass harmonics read (without --checkpoint)")
-    parser.add_argument("--beside", choices=FAULT_KINDS,
-                        help="fit and score on the records holding this kind only (the "
-                             "references still from all fit rows; without --checkpoint)")
+    only = parser.add_mutually_exclusive_group()
+    only.add_argument("--beside", choices=FAULT_KINDS,
+                      help="fit and score on the records holding this kind only (the "
+                           "references still from all fit rows; without --checkpoint)")
+    only.add_argument("--without", choices=FAULT_KINDS,
+                      help="fit and score on the records without this kind only")
     args = parser.parse_args(argv)
     if args.lines < 2:
         parser.error(f"--lines {args.lines}: accepted at least 2 (the coupling needs two)")
@@ -238,10 +241,12 @@ def main(argv=None) -> int:
     s = amplitudes(args.data, records, args.snr_db, lines=args.lines)
     features = {**feature_sets(s, fit_rows(records.size)), "kinds": s["kinds"]}
     where = ""
-    if args.beside:
-        rows = s["kinds"][:, FAULT_KINDS.index(args.beside)]
+    if args.beside or args.without:
+        holds = s["kinds"][:, FAULT_KINDS.index(args.beside or args.without)]
+        rows = holds if args.beside else ~holds
         features = {name: values[rows] for name, values in features.items()}
-        where = f", {rows.sum()} of them holding {args.beside}"
+        where = (f", {rows.sum()} of them " + ("holding " if args.beside else "without ")
+                 + (args.beside or args.without))
     scores = probe(features)
     snr = "clean" if args.snr_db is None else f"{args.snr_db:g} dB"
     print(f"{records.size} training-split records{where}, {snr}, {args.lines} lines (fit on "

@@ -112,7 +112,7 @@ def test_beside_fits_and_scores_only_the_records_holding_that_kind(bench, single
     the healthy fit rows; --lines reaches amplitudes."""
     n, rng = 400, np.random.default_rng(0)
     kinds = np.zeros((n, 6), bool)
-    kinds[n // 4:, 3] = True                                   # a quarter healthy
+    kinds[n // 2:, 3] = True                      # a quarter healthy, half an inner spall
     kinds[n // 4:, 0] = rng.random(n - n // 4) < 0.5
     kinds[n // 4:, 1] = rng.random(n - n // 4) < 0.5
     z = 1.0 + 0.1 * rng.standard_normal((n, 9)) + 0j
@@ -131,10 +131,15 @@ def test_beside_fits_and_scores_only_the_records_holding_that_kind(bench, single
                        "--beside", "localized_inner"]) == 0
     out = capsys.readouterr().out
     assert seen["lines"] == 9
-    assert out.startswith(f"{n} training-split records, {n - n // 4} of them holding "
+    assert out.startswith(f"{n} training-split records, {n // 2} of them holding "
                           "localized_inner, clean, 9 lines")
     inner = next(line for line in out.splitlines() if line.startswith("| distributed_inner"))
     assert [float(v) for v in inner.strip("|").split("|")[1:]] == [1.0, 1.0, 1.0]
+    assert bench.main(["--data", str(single_fault_dataset), "--without", "localized_inner"]) == 0
+    out = capsys.readouterr().out
+    assert f"{n} training-split records, {n // 2} of them without localized_inner" in out
+    inner = next(line for line in out.splitlines() if line.startswith("| distributed_inner"))
+    assert min(float(v) for v in inner.strip("|").split("|")[1:]) > 0.95   # 40 fit rows
     with pytest.raises(SystemExit):
         bench.main(["--data", str(single_fault_dataset), "--lines", "1"])
     assert "--lines 1: accepted at least 2" in capsys.readouterr().err
