@@ -156,10 +156,18 @@ def build_data(cfg) -> dict:
             raise ConfigError(f"data.{err}") from None
         print(f"train: healthy reference simulated at {len(reference.conditions)} operating "
               "conditions", flush=True)
+    floor = None
+    if _noise_on(data) == "healthy":
+        from datasets.noise_floor import NoiseFloor
+
+        try:
+            floor = NoiseFloor.of_files(paths)
+        except ValueError as err:
+            raise ConfigError(f"data.noise_on: {err}") from None
     common = dict(length=data.length, window=data.window, hop=data.hop,
                   normalize=str(data.normalize), order_domain=bool(data.order_domain),
                   samples_per_rev=int(data.samples_per_rev), scalars=_scalars(data),
-                  record_spectrum=spectrum, healthy_reference=reference)
+                  record_spectrum=spectrum, healthy_reference=reference, noise_floor=floor)
     seed = int(data.noise_seed)
     out = {"splits": splits, "paths": paths, "healthy_reference": reference}
     try:
@@ -218,6 +226,18 @@ def _shown_path(path: Path) -> str:
         return str(path.relative_to(Path.cwd().resolve()))
     except ValueError:
         return str(path)
+
+
+def _noise_on(data) -> str:
+    """``data.noise_on`` checked: what the SNRs are set on (absent: each record's power)."""
+    from datasets.noise_floor import NOISE_ON
+
+    value = data.get("noise_on", "record")
+    if value not in NOISE_ON:
+        raise ConfigError(f"data.noise_on = {value!r}: accepted one of {list(NOISE_ON)} "
+                          "(each record's fluctuation power, or the healthy gearbox's at "
+                          "its condition)")
+    return value
 
 
 def _healthy_reference(data) -> bool:

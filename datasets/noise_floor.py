@@ -67,6 +67,31 @@ class NoiseFloor:
                   for speed, load in conditions]
         return cls(conditions, powers)
 
+    @classmethod
+    def of_files(cls, paths) -> NoiseFloor:
+        """:meth:`of_file` of each file, joined.
+
+        Raises
+        ------
+        ValueError
+            For files whose healthy gearboxes differ at a condition both hold.
+        """
+        from .splits import as_paths
+
+        conditions, powers = [], []
+        for path in as_paths(paths):
+            floor = cls.of_file(path)
+            for condition, power in zip(floor.conditions, floor.powers, strict=True):
+                same = [k for k, known in enumerate(conditions) if np.allclose(condition, known)]
+                if not same:
+                    conditions.append(condition)
+                    powers.append(power)
+                elif not np.isclose(powers[same[0]], power, rtol=1e-6):
+                    raise ValueError(f"noise floor: the files' configs give different healthy "
+                                     f"gearboxes at ({condition[0]:g} rpm, {condition[1]:g} "
+                                     "N m); accepted files of one gearbox and bearing")
+        return cls(conditions, powers)
+
     def at(self, operating) -> np.ndarray:
         """The power [(rad/s)^2] at each record's condition, (n,) for ``operating`` (n, 2).
 

@@ -7,7 +7,9 @@ What an item goes through, in this order:
    [rad/s]; only that row is read, one HDF5 chunk);
 2. noise (``snr_db``), in the time domain where a sensor measures: white
    Gaussian noise whose power is the power of the whole record's
-   fluctuation (the IAS minus its mean) over ``10**(snr_db / 10)``. The
+   fluctuation (the IAS minus its mean) over ``10**(snr_db / 10)``, or,
+   with a ``noise_floor``, the healthy gearbox's at the record's operating
+   condition (a sensor's floor, which the faults do not raise). The
    level is set on the full stored record, before any cropping, so every
    window of a record carries the same noise level, and one noise
    realisation is drawn per record: overlapping windows of a record agree
@@ -295,6 +297,10 @@ class IASDataset(torch.utils.data.Dataset):
         same seeded stream as the noise (augmentation over noise levels).
     noise_seed : int
         Seed (>= 0) of the noise and of random crops.
+    noise_floor : NoiseFloor, optional
+        With ``snr_db``: the SNR is set on its power at each record's
+        operating condition (the healthy gearbox's fluctuation, a sensor's
+        floor: :mod:`datasets.noise_floor`) instead of on the record's own.
     order_domain : bool
         Resample each record to the carrier angle first (see the module
         docstring).
@@ -344,7 +350,7 @@ class IASDataset(torch.utils.data.Dataset):
     def __init__(self, paths, records=None, *, length: int | None = None,
                  crop: str | None = "center", window: int | None = None,
                  hop: int | None = None, normalize: str = "none",
-                 snr_db: float | None = None, noise_seed: int = 0,
+                 snr_db: float | None = None, noise_seed: int = 0, noise_floor=None,
                  order_domain: bool = False, samples_per_rev: int = 1024,
                  scalars=(), record_spectrum: dict | None = None,
                  healthy_reference=None, return_dict: bool = True):
@@ -380,6 +386,10 @@ class IASDataset(torch.utils.data.Dataset):
                     [self.table.input_speed_rpm[self.records],
                      self.table.load_torque[self.records]]), axis=0):
                 self.healthy_reference.at(speed, load)  # every condition known, before work
+        self.noise_floor = noise_floor
+        if noise_floor is not None and self.records.size:
+            noise_floor.at(np.column_stack([self.table.input_speed_rpm[self.records],
+                                            self.table.load_torque[self.records]]))
         self.crop, self.normalize = crop, normalize
         self.snr_db = snr_db
         self.noise_seed, self.epoch = int(noise_seed), 0
@@ -544,7 +554,9 @@ class IASDataset(torch.utils.data.Dataset):
             return clean, clean
         rng = self._rng(record, _NOISE_STREAM)
         snr = rng.uniform(*self.snr_db) if isinstance(self.snr_db, tuple) else self.snr_db
-        return clean, add_noise(clean, snr, rng)
+        power = None if self.noise_floor is None else self.noise_floor.at(
+            [[self.table.input_speed_rpm[record], self.table.load_torque[record]]])[0]
+        return clean, add_noise(clean, snr, rng, power)
 
     def signal(self, index: int) -> np.ndarray:
         """The signal of item ``index`` as a float64 array (L,) (see the module docstring)."""

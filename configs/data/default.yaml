@@ -18,6 +18,9 @@ snr_db: null                 # training noise [dB], or [low, high]: drawn per re
                              # (new noise each epoch); null: clean
 eval_snr_db: null            # validation and test noise [dB], fixed; null: clean
 noise_seed: 0                # val and test noise use noise_seed + 1, + 2
+noise_on: record             # what the SNRs are set on: record (each record's fluctuation
+                             # power) | healthy (the healthy gearbox's at the record's
+                             # condition, a sensor's floor: datasets.noise_floor)
 order_domain: false          # angle-resample to samples_per_rev per carrier revolution
 samples_per_rev: 1024
 scalars: []                  # read beside the signal, measured on the whole noisy record:

@@ -93,3 +93,40 @@ def test_fault_power_reads_each_kinds_rise_over_the_floor(single_fault_dataset, 
     assert result["distributed_inner"] == {"records": 1, "median": 4.0, "p10": 4.0, "p90": 4.0}
     assert result["localized_outer"]["records"] == 0
     assert result["localized_outer"]["median"] is None
+
+
+def test_the_dataset_and_train_py_set_the_noise_on_the_floor(single_fault_dataset, floor):
+    """IASDataset(noise_floor=...): a record's noise is the floor's power at its condition
+    over 10^(SNR/10), whatever the record holds; train.py's data.noise_on=healthy builds
+    that floor for all three splits, and refuses an unknown value."""
+    from datasets.torch_dataset import IASDataset
+    from tests.test_train import compose_train
+    from train import ConfigError, build_data
+
+    data = load_arrays(single_fault_dataset)
+    spall = int(np.flatnonzero(data["kinds"][:, 3])[0])
+    healthy = int(np.flatnonzero(data["kinds"].sum(axis=1) == 0)[0])
+    ds = IASDataset(single_fault_dataset, [spall, healthy], snr_db=-5.0, noise_floor=floor)
+    for record in (spall, healthy):
+        clean, measured = ds.measured(record)
+        expected = floor.at(data["operating"][[record]])[0] / 10 ** -0.5
+        assert np.var(measured - clean) == pytest.approx(expected, rel=0.1)  # 1.4 % s.e.
+    own = IASDataset(single_fault_dataset, [spall], snr_db=-5.0)
+    clean, measured = own.measured(spall)
+    assert np.var(measured - clean) > 2 * floor.at(data["operating"][[spall]])[0] / 10 ** -0.5
+    built = build_data(compose_train(single_fault_dataset, "data.noise_on=healthy",
+                                     "data.snr_db=0"))
+    for split in ("train", "val", "test"):
+        np.testing.assert_allclose(built[split].noise_floor.powers, floor.powers, rtol=1e-12)
+    with pytest.raises(ConfigError, match="data.noise_on = 'sensor': accepted one of"):
+        build_data(compose_train(single_fault_dataset, "data.noise_on=sensor"))
+
+
+def test_floors_of_files_that_disagree_are_refused(single_fault_dataset, floor, monkeypatch):
+    joined = NoiseFloor.of_files([single_fault_dataset, single_fault_dataset])
+    np.testing.assert_array_equal(joined.powers, floor.powers)
+    other = NoiseFloor(floor.conditions, 2 * floor.powers)
+    monkeypatch.setattr(NoiseFloor, "of_file",
+                        classmethod(lambda cls, path: floor if "a" in str(path) else other))
+    with pytest.raises(ValueError, match="different healthy gearboxes"):
+        NoiseFloor.of_files(["a.h5", "b.h5"])
