@@ -83,6 +83,26 @@ def file_conditions(path, field: str = "healthy_reference") -> np.ndarray:
     return conditions
 
 
+def join_conditions(parts, agree, field: str) -> tuple[np.ndarray, np.ndarray]:
+    """Several files' ``(conditions, values)`` joined: each condition once, with its value.
+
+    ``agree(a, b)`` says whether two files' values at one condition are the
+    same healthy gearbox's; a ValueError naming ``field`` says where they are not.
+    """
+    conditions, values = [], []
+    for part_conditions, part_values in parts:
+        for condition, value in zip(part_conditions, part_values, strict=True):
+            same = [k for k, known in enumerate(conditions) if np.allclose(condition, known)]
+            if not same:
+                conditions.append(condition)
+                values.append(value)
+            elif not agree(values[same[0]], value):
+                raise ValueError(f"{field}: the files' configs give different healthy "
+                                 f"gearboxes at ({condition[0]:g} rpm, {condition[1]:g} N m); "
+                                 "accepted files of one gearbox and bearing")
+    return np.asarray(conditions), np.asarray(values)
+
+
 def healthy_ias(config, input_speed_rpm: float, load_torque: float) -> tuple[np.ndarray, float]:
     """The healthy gearbox of a :class:`datasets.schema.GenerateConfig` at one condition:
     its carrier IAS record [rad/s], as the generator stores one, and its sampling rate [Hz]."""
@@ -265,16 +285,8 @@ class HealthyReference:
                                       record_spectrum, order_domain, samples_per_rev))
         if len(parts) == 1:
             return parts[0]
-        conditions, spectra = [], []
-        for part in parts:
-            for c, s in zip(part.conditions, part.spectra, strict=True):
-                same = [k for k, known in enumerate(conditions) if np.allclose(c, known)]
-                if not same:
-                    conditions.append(c)
-                    spectra.append(s)
-                elif not np.allclose(spectra[same[0]], s, atol=1e-6):
-                    raise ValueError(f"healthy_reference: the files' configs give different "
-                                     f"healthy gearboxes at ({c[0]:g} rpm, {c[1]:g} N m); "
-                                     "accepted files of one gearbox and bearing")
-        return cls(np.asarray(conditions), np.asarray(spectra), parts[0].record_spectrum,
-                   order_domain, samples_per_rev)
+        conditions, spectra = join_conditions(
+            [(part.conditions, part.spectra) for part in parts],
+            lambda a, b: np.allclose(a, b, atol=1e-6), "healthy_reference")
+        return cls(conditions, spectra, parts[0].record_spectrum, order_domain,
+                   samples_per_rev)

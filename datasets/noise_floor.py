@@ -20,7 +20,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .healthy_reference import file_conditions, healthy_ias, stored_config
+from .healthy_reference import file_conditions, healthy_ias, join_conditions, stored_config
 
 NOISE_ON = ("record", "healthy")
 """What an SNR is set on: each record's own fluctuation power, or :class:`NoiseFloor`'s."""
@@ -78,19 +78,9 @@ class NoiseFloor:
         """
         from .splits import as_paths
 
-        conditions, powers = [], []
-        for path in as_paths(paths):
-            floor = cls.of_file(path)
-            for condition, power in zip(floor.conditions, floor.powers, strict=True):
-                same = [k for k, known in enumerate(conditions) if np.allclose(condition, known)]
-                if not same:
-                    conditions.append(condition)
-                    powers.append(power)
-                elif not np.isclose(powers[same[0]], power, rtol=1e-6):
-                    raise ValueError(f"noise floor: the files' configs give different healthy "
-                                     f"gearboxes at ({condition[0]:g} rpm, {condition[1]:g} "
-                                     "N m); accepted files of one gearbox and bearing")
-        return cls(conditions, powers)
+        floors = [cls.of_file(path) for path in as_paths(paths)]
+        return cls(*join_conditions([(f.conditions, f.powers) for f in floors],
+                                    lambda a, b: np.isclose(a, b, rtol=1e-6), "noise floor"))
 
     def at(self, operating) -> np.ndarray:
         """The power [(rad/s)^2] at each record's condition, (n,) for ``operating`` (n, 2).

@@ -89,3 +89,17 @@ def test_bad_input_is_refused_before_any_work(single_fault_dataset, reference):
         HealthyReference(reference.conditions[:2], reference.spectra[:1], SPEC, False, 1024)
     with pytest.raises(ValueError, match=r"record_spectrum.nfft = 8192: the healthy record"):
         HealthyReference.of_files(single_fault_dataset, {**SPEC, "nfft": 8192}, False, 1024)
+
+
+def test_files_of_one_gearbox_join_and_others_are_refused():
+    """join_conditions: each condition once; a second file's disagreeing value refused."""
+    from datasets.healthy_reference import join_conditions
+
+    a = (np.array([[600.0, 20.0], [800.0, 20.0]]), np.array([1.0, 2.0]))
+    b = (np.array([[800.0, 20.0], [1000.0, 60.0]]), np.array([2.0, 3.0]))
+    conditions, values = join_conditions([a, b], np.isclose, "field")
+    np.testing.assert_array_equal(conditions, [[600, 20], [800, 20], [1000, 60]])
+    np.testing.assert_array_equal(values, [1.0, 2.0, 3.0])
+    with pytest.raises(ValueError, match=r"field: the files' configs give different healthy "
+                                         r"gearboxes at \(800 rpm, 20 N m\)"):
+        join_conditions([a, (b[0], np.array([2.5, 3.0]))], np.isclose, "field")
