@@ -387,9 +387,11 @@ class IASDataset(torch.utils.data.Dataset):
                      self.table.load_torque[self.records]]), axis=0):
                 self.healthy_reference.at(speed, load)  # every condition known, before work
         self.noise_floor = noise_floor
+        self._noise_power = {}  # record id -> the floor's power at its condition
         if noise_floor is not None and self.records.size:
-            noise_floor.at(np.column_stack([self.table.input_speed_rpm[self.records],
-                                            self.table.load_torque[self.records]]))
+            powers = noise_floor.at(np.column_stack([self.table.input_speed_rpm[self.records],
+                                                     self.table.load_torque[self.records]]))
+            self._noise_power = dict(zip(self.records.tolist(), powers.tolist(), strict=True))
         self.crop, self.normalize = crop, normalize
         self.snr_db = snr_db
         self.noise_seed, self.epoch = int(noise_seed), 0
@@ -554,8 +556,12 @@ class IASDataset(torch.utils.data.Dataset):
             return clean, clean
         rng = self._rng(record, _NOISE_STREAM)
         snr = rng.uniform(*self.snr_db) if isinstance(self.snr_db, tuple) else self.snr_db
-        power = None if self.noise_floor is None else self.noise_floor.at(
-            [[self.table.input_speed_rpm[record], self.table.load_torque[record]]])[0]
+        power = None
+        if self.noise_floor is not None:  # looked up once per selected record, at __init__
+            power = self._noise_power.get(int(record))
+            if power is None:
+                power = self.noise_floor.at([[self.table.input_speed_rpm[record],
+                                              self.table.load_torque[record]]])[0]
         return clean, add_noise(clean, snr, rng, power)
 
     def signal(self, index: int) -> np.ndarray:
