@@ -23,7 +23,11 @@ and on the records whose operating conditions lie above the training range
 (a split by operating condition; the methods are refitted on its training
 part, or, with ``--cnn-operating-checkpoint``, the CNN is a ``train.py`` run
 split by operating condition, tested on that run's test split, and the
-baselines fit on its training and validation records). Writes
+baselines fit on its training and validation records). At each SNR the
+baselines are fitted again on their fit records with noise at that SNR (a
+stream of its own; ``--baselines-fit clean``: once, on the clean records), as
+the CNN learned its noise in training: otherwise thresholds set on clean records
+would be judged on noisy ones. Writes
 ``results.md``, ``results.json`` and ``accuracy_vs_snr.png`` into ``--out``
 and prints the table. Inference time is wall time per record
 of ``predict`` (the coherence baseline's includes simulating its references
@@ -49,6 +53,9 @@ from datasets.store import load_arrays  # noqa: E402
 from datasets.torch_dataset import add_noise  # noqa: E402
 from models.base import Records  # noqa: E402
 from models.metrics import evaluate  # noqa: E402
+
+BASELINES_FIT = ("matched", "clean")
+"""What the baselines fit on (``--baselines-fit``): noise at each scored SNR, or clean."""
 
 
 def noisy(records: Records, snr_db: float, seed: int, ids, powers=None) -> Records:
@@ -146,28 +153,35 @@ def run_split(data, train, test, args, snrs, label, checkpoints=(), val=None, po
     """Rows of every method on one split; ``checkpoints``: the CNN's (several: an
     ensemble); ``val``: the validation ids of their run, on which ``--cnn-tune-snr``
     re-tunes the CNN's thresholds; ``powers``: every record's noise power
-    (``--noise-on healthy``), None: each record's own."""
+    (``--noise-on healthy``), None: each record's own. With ``--baselines-fit
+    matched`` the baselines are fitted again at each SNR, on the fit records with
+    noise of another stream than the test's."""
     rows = []
 
     def power(ids):
         return None if powers is None else powers[ids]
 
+    fit_records = Records.from_arrays(data, train)
+    fit_labels = {"kinds": data["kinds"][train], "contributions": data["contributions"][train]}
     tune_on = val if checkpoints and args.cnn_tune_snr is not None else None
     tuned_on = ("fit" if not checkpoints else "train.py (validation crops)" if tune_on is None
                 else f"validation at {args.cnn_tune_snr} dB, read as scored")
     for name, method in methods(data["base_case"], args, checkpoints).items():
-        if not (name == "cnn" and checkpoints):
-            method.fit(Records.from_arrays(data, train),
-                       {"kinds": data["kinds"][train],
-                        "contributions": data["contributions"][train]})
-        elif tune_on is not None:  # the validation split, noise of another stream than test's
-            val = noisy(Records.from_arrays(data, tune_on), args.cnn_tune_snr, args.seed + 2,
-                        tune_on, power(tune_on))
-            method.tune_thresholds(val, {"kinds": data["kinds"][tune_on]})
-            print(f"  {label:9s} cnn thresholds re-tuned on {len(tune_on)} validation records "
-                  f"at {args.cnn_tune_snr} dB: "
-                  + " ".join(f"{t:.3f}" for t in method.thresholds_), flush=True)
+        matched = name != "cnn" and args.baselines_fit == "matched"
+        if name == "cnn" and checkpoints:
+            if tune_on is not None:  # the validation split, noise of another stream than test's
+                val = noisy(Records.from_arrays(data, tune_on), args.cnn_tune_snr,
+                            args.seed + 2, tune_on, power(tune_on))
+                method.tune_thresholds(val, {"kinds": data["kinds"][tune_on]})
+                print(f"  {label:9s} cnn thresholds re-tuned on {len(tune_on)} validation "
+                      f"records at {args.cnn_tune_snr} dB: "
+                      + " ".join(f"{t:.3f}" for t in method.thresholds_), flush=True)
+        elif not matched:
+            method.fit(fit_records, fit_labels)
         for snr in snrs:
+            if matched:  # as a classical alarm is set on its own sensor's records
+                method.fit(noisy(fit_records, snr, args.seed + 3, train, power(train)),
+                           fit_labels)
             records = noisy(Records.from_arrays(data, test), snr, args.seed + 1, test,
                             power(test))
             start = time.perf_counter()
@@ -176,6 +190,8 @@ def run_split(data, train, test, args, snrs, label, checkpoints=(), val=None, po
             scores = evaluate(diagnosis, data["kinds"][test], data["contributions"][test])
             rows.append({"split": label, "method": name, "snr_db": snr,
                          "noise_on": args.noise_on,
+                         "fit_snr_db": (None if name == "cnn" and checkpoints
+                                        else snr if matched else math.inf),
                          "exact_match": scores["exact_match"], "macro_f1": scores["macro_f1"],
                          "contribution_mae": scores["contribution_mae"],
                          "contribution_mae_right": scores["contribution_mae_right"],
@@ -209,7 +225,21 @@ def table(rows) -> str:
         lines.append(f"| {r['split']} | {r['method']} | {snr} | {r['exact_match']:.3f} | "
                      f"{r['macro_f1']:.3f} | {r['contribution_mae']:.3f} | "
                      f"{r['seconds_per_record'] * 1e3:.1f} | {r['n_test']} |")
+    fitted = baselines_fitted(rows)
+    if fitted:
+        lines += ["", f"The baselines were fitted {fitted}."]
     return "\n".join(lines)
+
+
+def baselines_fitted(rows) -> str | None:
+    """How the rows' baselines were fitted, in words; None when no row says."""
+    fits = {(r["fit_snr_db"] == r["snr_db"], math.isinf(r["fit_snr_db"])) for r in rows
+            if r["method"] != "cnn" and r.get("fit_snr_db") is not None}
+    if fits and all(same for same, _ in fits):
+        return "at each row's SNR, on the fit records with noise of their own (matched)"
+    if fits and all(clean for _, clean in fits):
+        return "on the clean fit records"
+    return None
 
 
 def figure(rows, path: Path) -> None:
@@ -274,6 +304,14 @@ def main(argv=None) -> int:
                         help="what each SNR is set on: each record's own IAS fluctuation "
                              "power (default), or the healthy gearbox's at the record's "
                              "condition, simulated from the file's config (a sensor's floor)")
+    parser.add_argument("--baselines-fit", choices=BASELINES_FIT, default="matched",
+                        help="what the coherence and envelope baselines learn their "
+                             "thresholds (and the envelope its logistic models) on: the fit "
+                             "records with noise at each SNR they are then scored at "
+                             "(matched, the default: the CNN learns its noise in training, "
+                             "and a classical alarm is set on its own sensor's records), or "
+                             "the clean fit records once (clean: the figures before "
+                             "2026-12-17)")
     parser.add_argument("--snr", nargs="+", type=float,
                         default=[math.inf, 10.0, 0.0, -5.0])
     parser.add_argument("--fractions", nargs=3, type=float, default=[0.7, 0.0, 0.3],

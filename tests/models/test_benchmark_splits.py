@@ -132,3 +132,76 @@ def test_an_ensemble_needs_a_checkpoint_and_runs_on_its_split(tmp_path, capsys):
         with pytest.raises(SystemExit):  # refused before the data is read
             bench.main(["--data", str(data), *argv])
         assert message in capsys.readouterr().err
+
+
+class _SpyBaseline:
+    """A baseline that keeps what it was fitted on and answers 'inner-race waviness'."""
+
+    def __init__(self):
+        self.fitted_on = []
+
+    def fit(self, records, labels):
+        self.fitted_on.append(records.signals.copy())
+        return self
+
+    def predict(self, records):
+        from models.base import Diagnosis
+
+        kinds = np.zeros((len(records.signals), 6), dtype=bool)
+        kinds[:, 0] = True
+        return Diagnosis(kinds=kinds, scores=kinds.astype(float),
+                         contributions=kinds.astype(float))
+
+
+def _split_data(n=12, samples=512):
+    rng = np.random.default_rng(3)
+    t = np.arange(samples) / 1000.0
+    signals = (100.0 + rng.uniform(0.5, 2.0, (n, 1)) * np.sin(2 * np.pi * 37.0 * t)
+               + 0.1 * rng.standard_normal((n, samples)))
+    kinds = rng.random((n, 6)) < 0.4
+    return {"signals": signals, "fs": 1000.0, "operating": np.tile([1200.0, 50.0], (n, 1)),
+            "kinds": kinds, "contributions": kinds / np.maximum(kinds.sum(1, keepdims=True), 1),
+            "base_case": None}
+
+
+@pytest.mark.parametrize("fit", ["matched", "clean"])
+def test_the_baselines_fit_at_each_scored_snr_unless_told_clean(monkeypatch, fit):
+    """--baselines-fit matched: one fit per SNR, on the fit records with noise at that SNR
+    (measured on the noise itself) of a stream other than the test's; clean: one clean fit."""
+    from types import SimpleNamespace
+
+    bench = load_benchmark("diagnosis")
+    spy = _SpyBaseline()
+    monkeypatch.setattr(bench, "methods", lambda case, args, checkpoints=(): {"envelope": spy})
+    data = _split_data()
+    train, test = np.arange(8), np.arange(8, 12)
+    args = SimpleNamespace(baselines_fit=fit, seed=0, cnn_tune_snr=None, noise_on="record",
+                           on_validation=False)
+    snrs = [np.inf, 10.0, 0.0]
+    rows = bench.run_split(data, train, test, args, snrs, "record")
+    clean = data["signals"][train]
+    if fit == "clean":
+        assert len(spy.fitted_on) == 1
+        np.testing.assert_array_equal(spy.fitted_on[0], clean)
+        assert [r["fit_snr_db"] for r in rows] == [np.inf] * 3
+        assert "on the clean fit records" in bench.table(rows)
+        return
+    assert len(spy.fitted_on) == len(snrs)
+    np.testing.assert_array_equal(spy.fitted_on[0], clean)
+    fluct = clean - clean.mean(axis=1, keepdims=True)
+    for snr, fitted in zip(snrs[1:], spy.fitted_on[1:], strict=True):
+        noise = fitted - clean
+        measured = 10 * np.log10(np.sum(fluct ** 2) / np.sum(noise ** 2))
+        assert abs(measured - snr) < 0.5
+        test_stream = bench.noisy(bench.Records(clean, 1000.0, None), snr, args.seed + 1,
+                                  train).signals - clean
+        assert abs(np.corrcoef(noise.ravel(), test_stream.ravel())[0, 1]) < 0.1
+    assert [r["fit_snr_db"] for r in rows] == snrs
+    assert "at each row's SNR" in bench.table(rows)
+
+
+def test_an_unknown_baselines_fit_is_refused(tmp_path, capsys):
+    bench = load_benchmark("diagnosis")
+    with pytest.raises(SystemExit):  # refused by argparse, before the data is read
+        bench.main(["--data", str(tmp_path / "d.h5"), "--baselines-fit", "noisy"])
+    assert "--baselines-fit" in capsys.readouterr().err
