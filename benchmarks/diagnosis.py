@@ -51,7 +51,7 @@ from datasets.noise_floor import NOISE_ON, NoiseFloor  # noqa: E402
 from datasets.splits import split_records  # noqa: E402
 from datasets.store import load_arrays  # noqa: E402
 from datasets.torch_dataset import add_noise  # noqa: E402
-from models.base import Records  # noqa: E402
+from models.base import THRESHOLD_CRITERIA, Records  # noqa: E402
 from models.metrics import evaluate  # noqa: E402
 
 BASELINES_FIT = ("matched", "clean")
@@ -144,8 +144,10 @@ def methods(case, args, checkpoints=()):
     else:
         cnn = CNNDiagnoser(window=args.window, hop=args.window // 2, epochs=args.epochs,
                            seed=args.seed)
-    every = {"cnn": cnn, "coherence": CoherenceDiagnoser(case, nperseg=args.nperseg),
-             "envelope": EnvelopeDiagnoser(case)}
+    every = {"cnn": cnn,
+             "coherence": CoherenceDiagnoser(case, nperseg=args.nperseg,
+                                             threshold=args.threshold),
+             "envelope": EnvelopeDiagnoser(case, threshold=args.threshold)}
     return {name: every[name] for name in args.methods}
 
 
@@ -172,7 +174,7 @@ def run_split(data, train, test, args, snrs, label, checkpoints=(), val=None, po
             if tune_on is not None:  # the validation split, noise of another stream than test's
                 val = noisy(Records.from_arrays(data, tune_on), args.cnn_tune_snr,
                             args.seed + 2, tune_on, power(tune_on))
-                method.tune_thresholds(val, {"kinds": data["kinds"][tune_on]})
+                method.tune_thresholds(val, {"kinds": data["kinds"][tune_on]}, args.threshold)
                 print(f"  {label:9s} cnn thresholds re-tuned on {len(tune_on)} validation "
                       f"records at {args.cnn_tune_snr} dB: "
                       + " ".join(f"{t:.3f}" for t in method.thresholds_), flush=True)
@@ -192,6 +194,8 @@ def run_split(data, train, test, args, snrs, label, checkpoints=(), val=None, po
                          "noise_on": args.noise_on,
                          "fit_snr_db": (None if name == "cnn" and checkpoints
                                         else snr if matched else math.inf),
+                         "threshold": (args.threshold if not (name == "cnn" and checkpoints)
+                                       or tune_on is not None else "f1 (train.py)"),
                          "exact_match": scores["exact_match"], "macro_f1": scores["macro_f1"],
                          "contribution_mae": scores["contribution_mae"],
                          "contribution_mae_right": scores["contribution_mae_right"],
@@ -226,8 +230,13 @@ def table(rows) -> str:
                      f"{r['macro_f1']:.3f} | {r['contribution_mae']:.3f} | "
                      f"{r['seconds_per_record'] * 1e3:.1f} | {r['n_test']} |")
     fitted = baselines_fitted(rows)
+    criteria = sorted({r["threshold"] for r in rows if r.get("threshold")})
+    if fitted or criteria:
+        lines.append("")
     if fitted:
-        lines += ["", f"The baselines were fitted {fitted}."]
+        lines.append(f"The baselines were fitted {fitted}.")
+    if criteria:
+        lines.append("Per-kind thresholds maximise: " + "; ".join(criteria) + ".")
     return "\n".join(lines)
 
 
@@ -312,6 +321,12 @@ def main(argv=None) -> int:
                              "and a classical alarm is set on its own sensor's records), or "
                              "the clean fit records once (clean: the figures before "
                              "2026-12-17)")
+    parser.add_argument("--threshold", choices=THRESHOLD_CRITERIA, default="f1",
+                        help="what each kind's presence threshold maximises where this "
+                             "command sets it (the baselines' fits, --cnn-tune-snr): f1 "
+                             "(default) or accuracy, the share of records right on that "
+                             "kind, which serves the exact match where a kind is read "
+                             "poorly (models.base.best_threshold)")
     parser.add_argument("--snr", nargs="+", type=float,
                         default=[math.inf, 10.0, 0.0, -5.0])
     parser.add_argument("--fractions", nargs=3, type=float, default=[0.7, 0.0, 0.3],

@@ -113,26 +113,50 @@ def check_labels(records: Records, labels: dict) -> tuple[np.ndarray, np.ndarray
     return kinds, np.nan_to_num(contributions)
 
 
-def best_threshold(scores: np.ndarray, truth: np.ndarray) -> float:
-    """The score threshold that maximises F1 on a training split.
+THRESHOLD_CRITERIA = ("f1", "accuracy")
+"""What :func:`best_threshold` maximises on a training split, per kind."""
 
-    Uses sklearn.metrics.precision_recall_curve, then moves the threshold
-    from the lowest accepted score to the middle of the gap below it, so that
-    records like the training split's borderline positives are not lost on
-    the test split. With one class only in the split, the threshold puts
+
+def check_criterion(criterion: str) -> None:
+    """Raise ValueError unless ``criterion`` is one of :data:`THRESHOLD_CRITERIA`."""
+    if criterion not in THRESHOLD_CRITERIA:
+        raise ValueError(f"threshold criterion {criterion!r}: accepted one of "
+                         f"{THRESHOLD_CRITERIA}")
+
+
+def best_threshold(scores: np.ndarray, truth: np.ndarray, criterion: str = "f1") -> float:
+    """The score threshold that maximises F1, or accuracy, on a training split.
+
+    ``criterion="f1"`` uses sklearn.metrics.precision_recall_curve;
+    ``"accuracy"`` (the share of records judged right on this kind) uses
+    sklearn.metrics.roc_curve. Where a diagnoser reads a kind poorly the two
+    differ most: the F1-best threshold then calls the kind present in most
+    records, the accuracy-best one in few, and a record is right in the
+    compound-type exact match only when every kind is. The threshold is then
+    moved from the lowest accepted score to the middle of the gap below it, so
+    that records like the training split's borderline positives are not lost
+    on the test split. With one class only in the split, the threshold puts
     every record on that side. A record is judged positive when its score
     exceeds the threshold.
     """
-    from sklearn.metrics import precision_recall_curve
+    from sklearn.metrics import precision_recall_curve, roc_curve
 
+    check_criterion(criterion)
     truth = np.asarray(truth, dtype=bool)
     if truth.all():
         return float(np.min(scores)) - 1e-12
     if not truth.any():
         return float(np.max(scores)) + 1e-12
     scores = np.asarray(scores, dtype=float)
-    precision, recall, thresholds = precision_recall_curve(truth, scores)
-    f1 = 2 * precision * recall / np.maximum(precision + recall, 1e-12)
-    accept = thresholds[np.argmax(f1[:-1])]  # positive when score >= accept
+    if criterion == "f1":
+        precision, recall, thresholds = precision_recall_curve(truth, scores)
+        f1 = 2 * precision * recall / np.maximum(precision + recall, 1e-12)
+        accept = thresholds[np.argmax(f1[:-1])]  # positive when score >= accept
+    else:
+        fpr, tpr, thresholds = roc_curve(truth, scores, drop_intermediate=False)
+        right = tpr * truth.sum() + (1 - fpr) * (~truth).sum()
+        accept = thresholds[np.argmax(right)]  # the first, +inf: none positive
+        if not np.isfinite(accept):
+            return float(np.max(scores)) + 1e-12
     below = scores[scores < accept]
     return float(0.5 * (accept + below.max())) if below.size else float(accept) - 1e-12

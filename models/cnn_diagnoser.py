@@ -60,7 +60,7 @@ from datasets.torch_dataset import (
     record_scalars,
 )
 
-from .base import Diagnosis, Records, best_threshold, check_labels
+from .base import Diagnosis, Records, best_threshold, check_criterion, check_labels
 from .cnn1d import WDCNN, masked_shares, tied_to_length
 
 CHECKPOINT_FORMAT = "planet-bearing-ias/cnn/1"
@@ -316,9 +316,11 @@ def diagnosis_of(scores: np.ndarray, contribution_logits: np.ndarray,
     return Diagnosis(kinds=present, scores=scores, contributions=shares)
 
 
-def tuned_thresholds(scores: np.ndarray, kinds: np.ndarray) -> np.ndarray:
-    """Per kind, the F1-best presence threshold (:func:`models.base.best_threshold`)."""
-    return np.array([best_threshold(scores[:, k], kinds[:, k]) for k in range(N_KINDS)])
+def tuned_thresholds(scores: np.ndarray, kinds: np.ndarray, criterion: str = "f1") -> np.ndarray:
+    """Per kind, the F1-best (or accuracy-best) presence threshold
+    (:func:`models.base.best_threshold`)."""
+    return np.array([best_threshold(scores[:, k], kinds[:, k], criterion)
+                     for k in range(N_KINDS)])
 
 
 def by_record(collected: dict, threshold=0.5) -> dict:
@@ -969,14 +971,16 @@ class CNNDiagnoser:
         assert np.array_equal(agg["record"][order], np.arange(len(records)))
         return agg["diagnosis"].scores[order], agg["contribution_logits"][order]
 
-    def tune_thresholds(self, records: Records, labels: dict) -> CNNDiagnoser:
+    def tune_thresholds(self, records: Records, labels: dict,
+                        criterion: str = "f1") -> CNNDiagnoser:
         """Re-tune the per-kind presence thresholds on a validation split, read as predict reads.
 
         :meth:`fit` (and ``train.py``) tune them on its validation inputs, one
         crop of ``length`` per record; a diagnoser set to read records
         otherwise (``whole``, windows) gives other scores (a long record read
         whole scores more confidently), so its thresholds should be tuned on
-        those. Per kind, the F1-best threshold (:func:`models.base.best_threshold`)
+        those. Per kind, the F1-best threshold, or with ``criterion="accuracy"``
+        the accuracy-best one (:func:`models.base.best_threshold`),
         on the scores :meth:`predict` gives these records. Use a validation
         split only, never the records it will be scored on.
 
@@ -985,9 +989,11 @@ class CNNDiagnoser:
         records : Records
         labels : dict
             ``kinds`` (n, 6) multi-hot.
+        criterion : {"f1", "accuracy"}
         """
+        check_criterion(criterion)
         kinds, _ = check_labels(records, labels)
-        self.thresholds_ = tuned_thresholds(self.record_outputs(records)[0], kinds)
+        self.thresholds_ = tuned_thresholds(self.record_outputs(records)[0], kinds, criterion)
         return self
 
     # -- persistence ----------------------------------------------------------------------

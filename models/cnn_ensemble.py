@@ -48,8 +48,10 @@ class CNNEnsemble:
         """The diagnosis of each record: scores, kinds present, contributions."""
         return diagnosis_of(*self.record_outputs(records), self.thresholds_)
 
-    def tune_thresholds(self, records: Records, labels: dict) -> CNNEnsemble:
-        """Per kind, the F1-best threshold on the ensemble's scores of a validation split."""
+    def tune_thresholds(self, records: Records, labels: dict,
+                        criterion: str = "f1") -> CNNEnsemble:
+        """Per kind, the F1-best (or accuracy-best) threshold on the ensemble's scores of a
+        validation split."""
         kinds, _ = check_labels(records, labels)
-        self.thresholds_ = tuned_thresholds(self.record_outputs(records)[0], kinds)
+        self.thresholds_ = tuned_thresholds(self.record_outputs(records)[0], kinds, criterion)
         return self

@@ -20,7 +20,14 @@ import sim
 from sim import FAULT_KINDS
 from sim.analysis import fault_contributions
 
-from .base import Diagnosis, Records, best_threshold, check_labels, normalise_contributions
+from .base import (
+    Diagnosis,
+    Records,
+    best_threshold,
+    check_criterion,
+    check_labels,
+    normalise_contributions,
+)
 
 REFERENCE_FAULTS = {
     "distributed_inner": dict(order=8, amplitude=2e-6),
@@ -77,14 +84,19 @@ class CoherenceDiagnoser:
         Welch segment length of the coherence.
     band : (float, float)
         Band averaged over [Hz].
+    threshold : {"f1", "accuracy"}
+        What each kind's threshold maximises on the training split
+        (:func:`models.base.best_threshold`).
     """
 
     def __init__(self, case: sim.Case, references=None, nperseg: int = 1024,
-                 band: tuple[float, float] = (0.0, 1000.0)):
+                 band: tuple[float, float] = (0.0, 1000.0), threshold: str = "f1"):
+        check_criterion(threshold)
         self.case = case
         self.references = references
         self.nperseg = nperseg
         self.band = band
+        self.threshold = threshold
 
     def _refs(self):
         if self.references is None:
@@ -114,7 +126,7 @@ class CoherenceDiagnoser:
         """Learn each kind's coherence threshold on a training split."""
         kinds, _ = check_labels(records, labels)
         gamma = self.coherences(records)
-        self.thresholds_ = np.array([best_threshold(gamma[:, k], kinds[:, k])
+        self.thresholds_ = np.array([best_threshold(gamma[:, k], kinds[:, k], self.threshold)
                                      for k in range(len(FAULT_KINDS))])
         return self
 

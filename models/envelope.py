@@ -25,7 +25,14 @@ import scipy.stats
 import sim
 from sim import FAULT_KINDS, analysis
 
-from .base import Diagnosis, Records, best_threshold, check_labels, normalise_contributions
+from .base import (
+    Diagnosis,
+    Records,
+    best_threshold,
+    check_criterion,
+    check_labels,
+    normalise_contributions,
+)
 
 COMPONENTS = ("inner", "outer", "ball")
 
@@ -90,12 +97,18 @@ class EnvelopeDiagnoser:
         Harmonics of each family used as features.
     C : float
         Inverse regularisation of the logistic models.
+    threshold : {"f1", "accuracy"}
+        What each kind's threshold maximises on the training split
+        (:func:`models.base.best_threshold`).
     """
 
-    def __init__(self, case: sim.Case, harmonics: int = 5, C: float = 0.3):
+    def __init__(self, case: sim.Case, harmonics: int = 5, C: float = 0.3,
+                 threshold: str = "f1"):
+        check_criterion(threshold)
         self.case = case
         self.harmonics = harmonics
         self.C = C
+        self.threshold = threshold
 
     def _features(self, records: Records):
         feats = family_features(records, self.case, self.harmonics)
@@ -129,7 +142,8 @@ class EnvelopeDiagnoser:
                 C=self.C, class_weight="balanced", max_iter=2000))
             model.fit(features, truth)
             self.models_.append(model)
-            self.thresholds_[k] = best_threshold(model.predict_proba(features)[:, 1], truth)
+            self.thresholds_[k] = best_threshold(model.predict_proba(features)[:, 1], truth,
+                                                 self.threshold)
         return self
 
     def predict(self, records: Records) -> Diagnosis:

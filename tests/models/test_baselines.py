@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from datasets.store import load_arrays
-from models.base import Records
+from models.base import Records, best_threshold
 from models.coherence import CoherenceDiagnoser
 from models.envelope import EnvelopeDiagnoser
 from models.metrics import evaluate
@@ -72,3 +72,21 @@ def test_bad_input_raises(single_fault_dataset):
         analysis.coherence(np.ones(100), np.ones(99), 1000.0)
     with pytest.raises(ValueError, match="fs"):
         analysis.coherence(np.ones(100), np.ones(100), -1.0)
+
+
+def test_the_f1_and_the_accuracy_best_thresholds():
+    # F1: accepting from 0.2 (P 2/4, R 1) ties accepting 0.9 alone (P 1, R 1/2) at 2/3, the
+    # first (lowest) wins; accuracy: 0.9 alone is right on 4 of 5 records, from 0.2 on 3.
+    scores, truth = np.array([0.1, 0.2, 0.3, 0.4, 0.9]), np.array([0, 1, 0, 0, 1])
+    assert best_threshold(scores, truth) == pytest.approx(0.15)
+    assert best_threshold(scores, truth, "accuracy") == pytest.approx(0.65)
+    # A kind read not at all, present in a quarter of the records: F1 calls it present
+    # nearly everywhere (F1 0.4 against 0 for none), accuracy nowhere (0.75 against 0.25).
+    rng = np.random.default_rng(0)
+    scores, truth = rng.random(4000), rng.random(4000) < 0.25
+    assert np.mean(scores > best_threshold(scores, truth)) > 0.9
+    assert np.mean(scores > best_threshold(scores, truth, "accuracy")) < 0.02
+    with pytest.raises(ValueError, match="accepted one of"):
+        best_threshold(scores, truth, "auroc")
+    with pytest.raises(ValueError, match="threshold criterion 'auroc'"):
+        EnvelopeDiagnoser(None, threshold="auroc")

@@ -176,7 +176,7 @@ def test_the_baselines_fit_at_each_scored_snr_unless_told_clean(monkeypatch, fit
     data = _split_data()
     train, test = np.arange(8), np.arange(8, 12)
     args = SimpleNamespace(baselines_fit=fit, seed=0, cnn_tune_snr=None, noise_on="record",
-                           on_validation=False)
+                           on_validation=False, threshold="accuracy")
     snrs = [np.inf, 10.0, 0.0]
     rows = bench.run_split(data, train, test, args, snrs, "record")
     clean = data["signals"][train]
@@ -197,6 +197,7 @@ def test_the_baselines_fit_at_each_scored_snr_unless_told_clean(monkeypatch, fit
                                   train).signals - clean
         assert abs(np.corrcoef(noise.ravel(), test_stream.ravel())[0, 1]) < 0.1
     assert [r["fit_snr_db"] for r in rows] == snrs
+    assert {r["threshold"] for r in rows} == {"accuracy"}
     assert "at each row's SNR" in bench.table(rows)
 
 
