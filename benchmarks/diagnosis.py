@@ -230,13 +230,17 @@ def table(rows) -> str:
                      f"{r['macro_f1']:.3f} | {r['contribution_mae']:.3f} | "
                      f"{r['seconds_per_record'] * 1e3:.1f} | {r['n_test']} |")
     fitted = baselines_fitted(rows)
-    criteria = sorted({r["threshold"] for r in rows if r.get("threshold")})
+    criteria = {}
+    for r in rows:
+        if r.get("threshold"):
+            criteria.setdefault(r["threshold"], set()).add(r["method"])
     if fitted or criteria:
         lines.append("")
     if fitted:
         lines.append(f"The baselines were fitted {fitted}.")
     if criteria:
-        lines.append("Per-kind thresholds maximise: " + "; ".join(criteria) + ".")
+        lines.append("Each kind's threshold maximises: " + "; ".join(
+            f"{c} ({', '.join(sorted(m))})" for c, m in sorted(criteria.items())) + ".")
     return "\n".join(lines)
 
 
