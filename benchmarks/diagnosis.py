@@ -195,7 +195,7 @@ def run_split(data, train, test, args, snrs, label, checkpoints=(), val=None, po
                          "fit_snr_db": (None if name == "cnn" and checkpoints
                                         else snr if matched else math.inf),
                          "threshold": (args.threshold if not (name == "cnn" and checkpoints)
-                                       or tune_on is not None else "f1 (train.py)"),
+                                       or tune_on is not None else "f1, set by train.py"),
                          "exact_match": scores["exact_match"], "macro_f1": scores["macro_f1"],
                          "contribution_mae": scores["contribution_mae"],
                          "contribution_mae_right": scores["contribution_mae_right"],
