@@ -24,8 +24,8 @@ and on the records whose operating conditions lie above the training range
 part, or, with ``--cnn-operating-checkpoint``, the CNN is a ``train.py`` run
 split by operating condition, tested on that run's test split, and the
 baselines fit on its training and validation records). At each SNR the
-baselines are fitted again on their fit records with noise at that SNR (a
-stream of its own; ``--baselines-fit clean``: once, on the clean records), as
+baselines are fitted again on their fit records with noise at that SNR (from
+a stream of their own; ``--baselines-fit clean``: once, on the clean records), as
 the CNN learned its noise in training: otherwise thresholds set on clean records
 would be judged on noisy ones. Writes
 ``results.md``, ``results.json`` and ``accuracy_vs_snr.png`` into ``--out``
@@ -194,8 +194,7 @@ def run_split(data, train, test, args, snrs, label, checkpoints=(), val=None, po
                          "noise_on": args.noise_on,
                          "fit_snr_db": (None if name == "cnn" and checkpoints
                                         else snr if matched else math.inf),
-                         "threshold": (args.threshold if not (name == "cnn" and checkpoints)
-                                       or tune_on is not None else "f1, set by train.py"),
+                         "threshold": threshold_criterion(name, checkpoints, tune_on, args),
                          "exact_match": scores["exact_match"], "macro_f1": scores["macro_f1"],
                          "contribution_mae": scores["contribution_mae"],
                          "contribution_mae_right": scores["contribution_mae_right"],
@@ -211,6 +210,13 @@ def run_split(data, train, test, args, snrs, label, checkpoints=(), val=None, po
                   f"macro-F1 {scores['macro_f1']:.3f} MAE {scores['contribution_mae']:.3f} "
                   f"{seconds * 1e3:.1f} ms/record", flush=True)
     return rows
+
+
+def threshold_criterion(name, checkpoints, tune_on, args) -> str:
+    """What a method's thresholds maximise in this run (``--threshold`` where it sets them)."""
+    if name != "cnn" or (checkpoints and tune_on is not None):
+        return args.threshold
+    return "f1, set by train.py" if checkpoints else "f1, set by CNNDiagnoser.fit"
 
 
 def snr_heading(rows) -> str:
