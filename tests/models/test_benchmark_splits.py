@@ -206,3 +206,14 @@ def test_an_unknown_baselines_fit_is_refused(tmp_path, capsys):
     with pytest.raises(SystemExit):  # refused by argparse, before the data is read
         bench.main(["--data", str(tmp_path / "d.h5"), "--baselines-fit", "noisy"])
     assert "--baselines-fit" in capsys.readouterr().err
+
+
+def test_each_rows_threshold_criterion_is_that_of_whatever_set_the_thresholds():
+    from types import SimpleNamespace
+
+    bench = load_benchmark("diagnosis")
+    args = SimpleNamespace(threshold="accuracy")
+    assert bench.threshold_criterion("coherence", (), None, args) == "accuracy"
+    assert bench.threshold_criterion("cnn", ["best.pt"], np.arange(3), args) == "accuracy"
+    assert bench.threshold_criterion("cnn", ["best.pt"], None, args) == "f1, set by train.py"
+    assert bench.threshold_criterion("cnn", (), None, args) == "f1, set by CNNDiagnoser.fit"
