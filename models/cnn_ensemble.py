@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .base import Diagnosis, Records, check_labels
+from .base import Diagnosis, Records, check_criterion, check_labels
 from .cnn_diagnoser import CNNDiagnoser, diagnosis_of, tuned_thresholds
 
 
@@ -52,6 +52,7 @@ class CNNEnsemble:
                         criterion: str = "f1") -> CNNEnsemble:
         """Per kind, the F1-best (or accuracy-best) threshold on the ensemble's scores of a
         validation split."""
+        check_criterion(criterion)  # before every network reads the records
         kinds, _ = check_labels(records, labels)
         self.thresholds_ = tuned_thresholds(self.record_outputs(records)[0], kinds, criterion)
         return self
