@@ -199,6 +199,7 @@ def run_split(data, train, test, args, snrs, label, checkpoints=(), val=None, po
                          "contribution_mae": scores["contribution_mae"],
                          "contribution_mae_right": scores["contribution_mae_right"],
                          "contribution_mae_wrong": scores["contribution_mae_wrong"],
+                         "by_compound": scores["by_compound"],
                          "seconds_per_record": seconds, "n_test": int(len(test)),
                          "scored_on": "validation" if args.on_validation else "test",
                          "thresholds": ([float(t) for t in method.thresholds_]
@@ -235,6 +236,7 @@ def table(rows) -> str:
         lines.append(f"| {r['split']} | {r['method']} | {snr} | {r['exact_match']:.3f} | "
                      f"{r['macro_f1']:.3f} | {r['contribution_mae']:.3f} | "
                      f"{r['seconds_per_record'] * 1e3:.1f} | {r['n_test']} |")
+    lines += compound_table(rows)
     fitted = baselines_fitted(rows)
     criteria = {}
     for r in rows:
@@ -248,6 +250,22 @@ def table(rows) -> str:
         lines.append("Each kind's threshold maximises: " + "; ".join(
             f"{c} ({', '.join(sorted(m))})" for c, m in sorted(criteria.items())) + ".")
     return "\n".join(lines)
+
+
+def compound_table(rows) -> list[str]:
+    """Lines of a table of the exact match beside a same-part compound and without one."""
+    rows = [r for r in rows if r.get("by_compound")]
+    if not rows:
+        return []
+    lines = ["", f"| split | method | {snr_heading(rows)} | exact match, records holding a "
+             "waviness and a spall of the same part | the other records |",
+             "|---|---|---:|---:|---:|"]
+    for r in rows:
+        snr = "clean" if math.isinf(r["snr_db"]) else f"{r['snr_db']:g}"
+        cells = [f"{g['exact_match']:.3f} ({g['records']})" if g["records"] else "-"
+                 for g in (r["by_compound"]["same_part"], r["by_compound"]["other"])]
+        lines.append(f"| {r['split']} | {r['method']} | {snr} | {cells[0]} | {cells[1]} |")
+    return lines
 
 
 def baselines_fitted(rows) -> str | None:

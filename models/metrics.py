@@ -9,6 +9,27 @@ from sim import FAULT_KINDS
 
 from .base import KIND_BITS, Diagnosis
 
+SAME_PART_PAIRS = (("distributed_inner", "localized_inner"),
+                   ("distributed_outer", "localized_outer"),
+                   ("distributed_ball", "localized_ball"))
+"""A waviness and a spall of the same part: their lines fall on the same orders
+(an inner-race waviness's on the inner-race ball-pass harmonics, where the spall's
+impacts are), so each hides the other more than any other pair does."""
+
+
+def same_part_compound(kinds) -> np.ndarray:
+    """(n,) bool: the records that hold a waviness and a spall of the same part.
+
+    Parameters
+    ----------
+    kinds : array_like
+        (n, 6) multi-hot kinds, in the order of sim.FAULT_KINDS.
+    """
+    kinds = np.asarray(kinds).astype(bool)
+    index = {kind: k for k, kind in enumerate(FAULT_KINDS)}
+    return np.logical_or.reduce([kinds[:, index[a]] & kinds[:, index[b]]
+                                 for a, b in SAME_PART_PAIRS])
+
 
 def evaluate(diagnosis: Diagnosis, kinds_true, contributions_true=None) -> dict:
     """Exact-match accuracy of the compound type, macro-F1, per-kind scores, MAE.
@@ -31,7 +52,10 @@ def evaluate(diagnosis: Diagnosis, kinds_true, contributions_true=None) -> dict:
         ``contribution_mae`` (NaN without truth or without present kinds), also
         split into ``contribution_mae_right`` and ``contribution_mae_wrong``,
         over the records whose compound class is right and over the others
-        (how much of the MAE is the detection's).
+        (how much of the MAE is the detection's); ``by_compound``: the number
+        of records and the exact match among those holding a waviness and a
+        spall of the same part (``same_part``, :func:`same_part_compound`) and
+        among the others (``other``; exact match NaN where there are none).
     """
     truth = np.asarray(kinds_true).astype(bool)
     pred = np.asarray(diagnosis.kinds).astype(bool)
@@ -49,6 +73,11 @@ def evaluate(diagnosis: Diagnosis, kinds_true, contributions_true=None) -> dict:
         out["per_kind"][kind] = {"precision": float(p), "recall": float(r), "f1": float(f),
                                  "auroc": float(auc)}
     right = true_class == diagnosis.class_id
+    same_part = same_part_compound(truth)
+    out["by_compound"] = {name: {"records": int(rows.sum()),
+                                 "exact_match": float(right[rows].mean()) if rows.any()
+                                 else np.nan}
+                          for name, rows in (("same_part", same_part), ("other", ~same_part))}
     for key, rows in (("contribution_mae", np.ones_like(right)),
                       ("contribution_mae_right", right), ("contribution_mae_wrong", ~right)):
         out[key] = np.nan

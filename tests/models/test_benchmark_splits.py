@@ -217,3 +217,26 @@ def test_each_rows_threshold_criterion_is_that_of_whatever_set_the_thresholds():
     assert bench.threshold_criterion("cnn", ["best.pt"], np.arange(3), args) == "accuracy"
     assert bench.threshold_criterion("cnn", ["best.pt"], None, args) == "f1, set by train.py"
     assert bench.threshold_criterion("cnn", (), None, args) == "f1, set by CNNDiagnoser.fit"
+
+
+def test_each_row_splits_its_exact_match_by_same_part_compound(monkeypatch):
+    """The spy calls inner-race waviness everywhere and nothing else: right only where that
+    is the whole truth."""
+    from types import SimpleNamespace
+
+    from models.metrics import same_part_compound
+
+    bench = load_benchmark("diagnosis")
+    monkeypatch.setattr(bench, "methods",
+                        lambda case, args, checkpoints=(): {"envelope": _SpyBaseline()})
+    data = _split_data(n=16)
+    data["kinds"][8:] = False
+    data["kinds"][8:10, [0, 3]] = True   # inner-race waviness and spall: same part, wrong
+    data["kinds"][10:13, 0] = True       # the waviness alone: right
+    args = SimpleNamespace(baselines_fit="clean", seed=0, cnn_tune_snr=None, noise_on="record",
+                           on_validation=False, threshold="f1")
+    row, = bench.run_split(data, np.arange(8), np.arange(8, 16), args, [np.inf], "record")
+    assert same_part_compound(data["kinds"][8:]).sum() == 2
+    assert row["by_compound"]["same_part"] == {"records": 2, "exact_match": 0.0}
+    assert row["by_compound"]["other"] == {"records": 6, "exact_match": 0.5}
+    assert "| record | envelope | clean | 0.000 (2) | 0.500 (6) |" in bench.table([row])

@@ -1,0 +1,45 @@
+"""The exact match split by same-part compounds (models.metrics)."""
+
+import numpy as np
+
+from models.base import Diagnosis
+from models.metrics import evaluate, same_part_compound
+from sim import FAULT_KINDS
+
+
+def multi_hot(*records):
+    out = np.zeros((len(records), len(FAULT_KINDS)), bool)
+    for i, kinds in enumerate(records):
+        out[i, [FAULT_KINDS.index(k) for k in kinds]] = True
+    return out
+
+
+def test_same_part_compounds_are_a_waviness_and_a_spall_of_one_part():
+    truth = multi_hot(("distributed_inner", "localized_inner"),
+                      ("distributed_outer", "localized_outer", "distributed_ball"),
+                      ("distributed_ball", "localized_ball"),
+                      ("distributed_inner", "localized_outer"),    # different parts
+                      ("localized_inner", "localized_outer", "localized_ball"),
+                      ("distributed_inner", "distributed_outer", "distributed_ball"),
+                      ())
+    assert same_part_compound(truth).tolist() == [True, True, True, False, False, False, False]
+
+
+def test_the_exact_match_is_split_by_same_part_compound():
+    truth = multi_hot(("distributed_inner", "localized_inner"),       # same part, missed
+                      ("distributed_outer", "localized_outer"),       # same part, right
+                      ("distributed_inner", "localized_outer"),       # other, right
+                      ("localized_ball",),                            # other, wrong
+                      ("localized_ball",))                            # other, right
+    pred = truth.copy()
+    pred[0, FAULT_KINDS.index("distributed_inner")] = False
+    pred[3, FAULT_KINDS.index("distributed_ball")] = True
+    d = Diagnosis(kinds=pred, scores=pred * 0.8 + 0.1, contributions=pred / np.maximum(
+        pred.sum(1, keepdims=True), 1))
+    split = evaluate(d, truth)["by_compound"]
+    assert split["same_part"] == {"records": 2, "exact_match": 0.5}
+    assert split["other"]["records"] == 3
+    assert split["other"]["exact_match"] == 2 / 3
+    none = evaluate(Diagnosis(pred[2:], pred[2:] * 1.0, pred[2:] * 1.0), truth[2:])
+    assert none["by_compound"]["same_part"]["records"] == 0
+    assert np.isnan(none["by_compound"]["same_part"]["exact_match"])
