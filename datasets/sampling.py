@@ -70,8 +70,11 @@ def draw_record(config, index: int) -> RecordSpec:
         n_faults = int(rng.choice(weights.size, p=weights / weights.sum()))
         kw = np.ones(len(space.kinds)) if space.kind_weights is None \
             else np.asarray(space.kind_weights, float)
-        picked = rng.choice(len(space.kinds), size=n_faults, replace=False, p=kw / kw.sum())
-        kinds = [space.kinds[k] for k in sorted(picked)]
+        while True:  # FaultSpace checked that n_faults kinds can avoid every excluded pair
+            picked = rng.choice(len(space.kinds), size=n_faults, replace=False, p=kw / kw.sum())
+            kinds = [space.kinds[k] for k in sorted(picked)]
+            if space.allowed(kinds):
+                break
         same_bearing = space.same_bearing
     shared_planet = int(planets[rng.integers(len(planets))])
     sev = ds.severity

@@ -9,6 +9,7 @@ any simulation starts. Errors name the field and the accepted range.
 
 from __future__ import annotations
 
+import itertools
 import math
 import os
 from dataclasses import dataclass, field
@@ -81,8 +82,10 @@ class FaultSpace:
     proportional to ``n_faults_weights[n]`` (n = 0 is healthy), then n
     distinct kinds from ``kinds`` with probabilities proportional to
     ``kind_weights``, each on a planet drawn from ``planets`` (or all on one
-    planet's bearing when ``same_bearing``). With ``presets`` set, a record
-    instead draws one named preset (:data:`datasets.presets.PAPER_CASES`,
+    planet's bearing when ``same_bearing``). ``exclude`` lists pairs of kinds
+    never drawn together: a draw holding one is drawn again from the same
+    stream (none listed, the default, draws as before). With ``presets`` set, a
+    record instead draws one named preset (:data:`datasets.presets.PAPER_CASES`,
     or ``healthy``), all its kinds on one planet's bearing.
     """
 
@@ -92,6 +95,7 @@ class FaultSpace:
     planets: list[int] | None = None
     same_bearing: bool = False
     presets: list[str] = field(default_factory=list)
+    exclude: list[list[str]] = field(default_factory=list)
 
     def __post_init__(self) -> None:
         p = "dataset.faults"
@@ -115,6 +119,24 @@ class FaultSpace:
         for name in self.presets:
             _require(name in PAPER_CASES or name == "healthy", f"{p}.presets", name,
                      f"any of {['healthy', *PAPER_CASES]}")
+        for pair in self.exclude:
+            two = len(pair) == 2 and pair[0] != pair[1]
+            _require(two and all(k in self.kinds for k in pair), f"{p}.exclude", list(pair),
+                     f"pairs of two distinct kinds of {list(self.kinds)}")
+        if self.exclude:
+            largest = self.largest_allowed()
+            _require(all(x == 0 for x in w[largest + 1:]), f"{p}.n_faults_weights", w,
+                     f"weight 0 beyond {largest} faults: with exclude = "
+                     f"{[list(q) for q in self.exclude]} no record holds more")
+
+    def allowed(self, kinds) -> bool:
+        """Whether a set of kinds holds no pair of ``exclude``."""
+        return not any(a in kinds and b in kinds for a, b in self.exclude)
+
+    def largest_allowed(self) -> int:
+        """The most kinds one record can hold without an excluded pair."""
+        return max(len(c) for n in range(len(self.kinds) + 1)
+                   for c in itertools.combinations(self.kinds, n) if self.allowed(c))
 
 
 @dataclass

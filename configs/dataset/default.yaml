@@ -16,6 +16,8 @@ faults:
   kind_weights: null                        # null: every kind equally likely
   planets: null                             # null: any planet
   same_bearing: false                       # true: all of a record's faults on one bearing
+  # exclude: pairs of kinds never drawn together (e.g. [[distributed_inner, localized_inner]]);
+  # left out of this file so that existing datasets keep their fingerprint: add it with +
   presets: []
 severity:
   waviness_order: [6, 12]

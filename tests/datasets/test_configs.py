@@ -2,12 +2,13 @@
 
 from pathlib import Path
 
+import numpy as np
 import pytest
 from hydra import compose, initialize_config_dir
 
 from datasets.generate import EXIT_CONFIG, run
 from datasets.schema import load_config
-from sim import ParameterError
+from sim import FAULT_KINDS, ParameterError
 
 CONFIG_DIR = Path(__file__).resolve().parents[2] / "configs"
 GENERATOR_GROUPS = ("gearbox", "bearing", "operating", "signal", "dataset", "executor")
@@ -46,13 +47,22 @@ def test_every_shipped_option_composes_and_validates(group, option, tmp_path):
     ("executor.kind=cloud", "executor.kind"),
     ("bearing.n_balls=2", "bearing.n_balls"),
     ("dataset.severity.waviness_order=[7,7]", "dataset.severity.waviness_order"),
+    ("+dataset.faults.exclude=[[distributed_inner,spall]]", "dataset.faults.exclude"),
+    ("+dataset.faults.exclude=[[distributed_inner,distributed_inner]]",
+     "dataset.faults.exclude"),
+    ("+dataset.faults.exclude=[[distributed_inner]]", "dataset.faults.exclude"),
+    # with the three same-part pairs excluded no record can hold four faults
+    ("+dataset.faults.exclude=[[distributed_inner,localized_inner],"
+     "[distributed_outer,localized_outer],[distributed_ball,localized_ball]] "
+     "dataset.faults.n_faults_weights=[1,2,2,1,1]", "dataset.faults.n_faults_weights"),
 ])
 def test_bad_config_names_the_field_and_writes_nothing(override, field, tmp_path, capsys):
     out = tmp_path / "sub" / "d.h5"
     blocker = tmp_path / "blocker"
     blocker.write_text("a file, not a directory")
-    override = override.format(blocker=blocker)
-    overrides = [f"dataset.output={out}", override] if "output" not in override else [override]
+    override = override.format(blocker=blocker).split(" ")
+    overrides = [f"dataset.output={out}", *override] if "output" not in override[0] \
+        else override
     cfg = compose_generate(*overrides)
     with pytest.raises(ParameterError, match=field.replace(".", r"\.")):
         load_config(cfg)
@@ -104,3 +114,37 @@ def test_the_long_benchmark_at_10k_extends_the_long_benchmark(tmp_path):
     assert five.fingerprint() != long.fingerprint()
     for i in (0, 5_000, 9_999):
         assert draw_record(long, i) == draw_record(ten, i)
+
+
+SAME_PART = ("+dataset.faults.exclude=[[distributed_inner,localized_inner],"
+             "[distributed_outer,localized_outer],[distributed_ball,localized_ball]]")
+
+
+def test_excluded_pairs_are_never_drawn_and_nothing_else_changes(tmp_path):
+    """dataset.faults.exclude: no record holds an excluded pair; a draw without one is the
+    draw of the config without exclude (the same stream), so records that never met an
+    excluded pair are the benchmark's own."""
+    from datasets.sampling import draw_record
+    from models.metrics import same_part_compound
+
+    base, without = (load_config(compose_generate(
+        "dataset=benchmark", "operating=range_benchmark", f"dataset.output={tmp_path}/d.h5",
+        *extra)) for extra in ((), (SAME_PART,)))
+    assert without.dataset.faults.largest_allowed() == 3
+    assert base.fingerprint() != without.fingerprint()
+    kinds = np.zeros((600, 6), bool)
+    same = 0
+    for i in range(600):
+        drawn, theirs = draw_record(without, i), draw_record(base, i)
+        for fault in drawn.faults:
+            kinds[i, FAULT_KINDS.index(fault.kind)] = True
+        if same_part_compound(kinds[i:i + 1])[0]:
+            raise AssertionError(f"record {i} holds an excluded pair: {drawn.faults}")
+        held = np.zeros((1, 6), bool)
+        held[0, [FAULT_KINDS.index(f.kind) for f in theirs.faults]] = True
+        if not same_part_compound(held)[0]:
+            assert drawn == theirs
+            same += 1
+    # P(two kinds from one part) = 3/15 for pairs, 9/20 for triples: about 4/5 unchanged
+    assert 0.74 < same / 600 < 0.86
+    assert 1.35 < kinds.sum(1).mean() < 1.65   # the number of faults is drawn as before (1.5)
