@@ -7,7 +7,7 @@ BIN := $(VENV)/bin
 TORCH_SPEC ?= torch==2.13.0
 STAMP := $(VENV)/.installed
 
-.PHONY: env demo demo-sim test test-slow bench bench-diagnosis bench-diagnosis-20k bench-diagnosis-long bench-diagnosis-long-10k lint clean
+.PHONY: env demo demo-sim test test-slow bench bench-diagnosis bench-diagnosis-20k bench-diagnosis-long bench-diagnosis-long-10k bench-diagnosis-without-same-part lint clean
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -104,6 +104,22 @@ bench-diagnosis-long-10k: env  ## make bench-diagnosis on records of 3.2 s (~6 h
 		--cnn-checkpoint outputs/benchmark/train_long_10k/checkpoints/best.pt \
 		--cnn-operating-checkpoint outputs/benchmark/train_long_10k_operating/checkpoints/best.pt \
 		--cnn-whole --cnn-tune-snr 0
+
+# The benchmark's records without a waviness and a spall of the same part, the noise at a
+# sensor's floor (configs/data/benchmark_without_same_part.yaml); 60 epochs for time; the
+# record split only. Not the figures of record: two departures from their definition.
+bench-diagnosis-without-same-part: env  ## the floors' other definition (~1 h after make bench-diagnosis's data)
+	$(BIN)/python -m datasets.generate dataset=benchmark operating=range_benchmark \
+		executor.progress=false hydra.run.dir=outputs/benchmark/generate
+	test -f data/benchmark_without_same_part.h5 || $(BIN)/python benchmarks/without_same_part.py \
+		--data data/benchmark.h5 --out data/benchmark_without_same_part.h5
+	$(BIN)/python train.py data=benchmark_without_same_part model=wdcnn_welch \
+		model.tune_thresholds=true trainer=benchmark trainer.max_epochs=60 trainer.progress=false \
+		hydra.run.dir=outputs/benchmark/train_without_same_part
+	$(BIN)/python benchmarks/diagnosis.py --data data/benchmark_without_same_part.h5 \
+		--out outputs/benchmark/diagnosis_without_same_part \
+		--cnn-checkpoint outputs/benchmark/train_without_same_part/checkpoints/best.pt \
+		--cnn-whole --cnn-tune-snr 0 --noise-on healthy --no-operating-split
 
 lint: env
 	$(BIN)/ruff check .
