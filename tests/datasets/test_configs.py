@@ -132,19 +132,17 @@ def test_excluded_pairs_are_never_drawn_and_nothing_else_changes(tmp_path):
         *extra)) for extra in ((), (SAME_PART,)))
     assert without.dataset.faults.largest_allowed() == 3
     assert base.fingerprint() != without.fingerprint()
-    kinds = np.zeros((600, 6), bool)
-    same = 0
+    def multi_hot(spec):
+        return np.isin(FAULT_KINDS, [fault.kind for fault in spec.faults])[None]
+
+    unchanged, n_faults = 0, []
     for i in range(600):
         drawn, theirs = draw_record(without, i), draw_record(base, i)
-        for fault in drawn.faults:
-            kinds[i, FAULT_KINDS.index(fault.kind)] = True
-        if same_part_compound(kinds[i:i + 1])[0]:
-            raise AssertionError(f"record {i} holds an excluded pair: {drawn.faults}")
-        held = np.zeros((1, 6), bool)
-        held[0, [FAULT_KINDS.index(f.kind) for f in theirs.faults]] = True
-        if not same_part_compound(held)[0]:
+        assert not same_part_compound(multi_hot(drawn))[0], f"record {i}: {drawn.faults}"
+        n_faults.append(len(drawn.faults))
+        if not same_part_compound(multi_hot(theirs))[0]:
             assert drawn == theirs
-            same += 1
-    # P(two kinds from one part) = 3/15 for pairs, 9/20 for triples: about 4/5 unchanged
-    assert 0.74 < same / 600 < 0.86
-    assert 1.35 < kinds.sum(1).mean() < 1.65   # the number of faults is drawn as before (1.5)
+            unchanged += 1
+    # unchanged: healthy 1/6, one fault 1/3, 12 of 15 pairs of 1/3, 8 of 20 triples of 1/6
+    assert 0.78 < unchanged / 600 < 0.88            # 0.833
+    assert 1.35 < np.mean(n_faults) < 1.65          # the number of faults as before, 1.5
