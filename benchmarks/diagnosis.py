@@ -226,14 +226,18 @@ def snr_heading(rows) -> str:
     return "SNR [dB re the healthy gearbox]" if on_healthy else "SNR [dB]"
 
 
+def snr_cell(row) -> str:
+    """A row's SNR as its table cell: ``clean`` or the dB figure."""
+    return "clean" if math.isinf(row["snr_db"]) else f"{row['snr_db']:g}"
+
+
 def table(rows) -> str:
     scored = "validation" if rows and rows[0].get("scored_on") == "validation" else "test"
     lines = [f"| split | method | {snr_heading(rows)} | exact match | macro-F1 | "
              f"contribution MAE | ms / record | {scored} records |",
              "|---|---|---:|---:|---:|---:|---:|---:|"]
     for r in rows:
-        snr = "clean" if math.isinf(r["snr_db"]) else f"{r['snr_db']:g}"
-        lines.append(f"| {r['split']} | {r['method']} | {snr} | {r['exact_match']:.3f} | "
+        lines.append(f"| {r['split']} | {r['method']} | {snr_cell(r)} | {r['exact_match']:.3f} | "
                      f"{r['macro_f1']:.3f} | {r['contribution_mae']:.3f} | "
                      f"{r['seconds_per_record'] * 1e3:.1f} | {r['n_test']} |")
     lines += compound_table(rows)
@@ -261,10 +265,9 @@ def compound_table(rows) -> list[str]:
              "waviness and a spall of the same part | the other records |",
              "|---|---|---:|---:|---:|"]
     for r in rows:
-        snr = "clean" if math.isinf(r["snr_db"]) else f"{r['snr_db']:g}"
         cells = [f"{g['exact_match']:.3f} ({g['records']})" if g["records"] else "-"
                  for g in (r["by_compound"]["same_part"], r["by_compound"]["other"])]
-        lines.append(f"| {r['split']} | {r['method']} | {snr} | {cells[0]} | {cells[1]} |")
+        lines.append(f"| {r['split']} | {r['method']} | {snr_cell(r)} | {cells[0]} | {cells[1]} |")
     return lines
 
 
