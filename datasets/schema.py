@@ -301,11 +301,16 @@ class ExecutorConfig:
     workers: int = 0
     address: str | None = None
     progress: bool = True
+    batch: int = 8
+    """Records per task: their runs are integrated together (sim.batch), which does not
+    change the records; 0: every run alone (the single-record kernel), a record a task."""
 
     def __post_init__(self) -> None:
         _require(self.kind in ("serial", "local", "dask"), "executor.kind", self.kind,
                  "serial, local or dask")
         _require(self.workers >= 0, "executor.workers", self.workers, "an integer >= 0")
+        _require(isinstance(self.batch, int) and 0 <= self.batch <= 256, "executor.batch",
+                 self.batch, "an integer 0 <= records <= 256 (0: no batching)")
 
     @property
     def n_workers(self) -> int:

@@ -24,7 +24,7 @@ so nothing above fs/2 aliases into the record.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numba
 import numpy as np
@@ -148,6 +148,87 @@ def _recorders(model, channels):
             layout)
 
 
+@dataclass(frozen=True)
+class Run:
+    """One case made ready to integrate: its model, start, step and what to record.
+
+    Built by :func:`prepare`; :func:`finish` turns the integrator's raw records into
+    the case's :class:`SimulationResult`. :func:`simulate` and
+    :func:`sim.batch.simulate_batch` share both.
+    """
+
+    case: Case
+    model: object
+    args: tuple
+    q0: np.ndarray
+    dt: float
+    decimation: int
+    n_settle: int
+    n_keep: int
+    n_steps: int
+    recorders: tuple
+    """(kinds, dofs, offsets) of :func:`rk4`'s recorders."""
+    layout: list
+    """(channel, first row, stop row) of each channel among the recorders."""
+
+
+def prepare(case: Case, *, step: float | None = None, bearing_model: str = "nonlinear",
+            starts: dict | None = None) -> Run:
+    """Assemble a case, find its start and its step (see :func:`simulate`).
+
+    ``starts``: a dict kept across calls, in which the static start of each healthy
+    gearbox is kept, so that the cases that differ only in their faults (a compound and
+    each fault alone) solve it once. It is the same start, bit for bit: the statics
+    leave the faults out.
+    """
+    sig = case.signal
+    if step is None:
+        q_dec, dt = sig.decimation, sig.step
+    else:
+        q_dec = round(1.0 / (sig.fs * step))
+        if q_dec < 1 or abs(q_dec * step * sig.fs - 1.0) > 1e-9:
+            raise ValueError(f"step = {step!r} s: accepted 1/(fs q) for an integer q >= 1 "
+                             f"(fs = {sig.fs} Hz)")
+        dt = step
+    model = build_model(case, bearing_model)
+    # Every case starts from the healthy gearbox's static equilibrium: the faults act
+    # from t = 0 and their transient goes with the settle time. A compound case and
+    # each of its faults alone thus share their start (the contribution labels need it).
+    key = (replace(case, faults=(), name=""), bearing_model) if starts is not None else None
+    if key is not None and key in starts:
+        q = starts[key]
+    else:
+        q = static_equilibrium(model, 0.0, with_faults=False)
+        if key is not None:
+            starts[key] = q
+    n_settle = int(round(sig.settle_time * sig.fs))
+    n_keep = int(round(sig.duration * sig.fs))
+    n_out = n_settle + n_keep + PAD_SAMPLES
+    kinds, dofs, offsets, layout = _recorders(model, sig.channels)
+    return Run(case=case, model=model, args=rhs_arrays(model), q0=q, dt=dt,
+               decimation=q_dec, n_settle=n_settle, n_keep=n_keep, n_steps=n_out * q_dec,
+               recorders=(kinds, dofs, offsets), layout=layout)
+
+
+def failure(run: Run, steps_done: int) -> SimulationError:
+    """The error of a run whose state turned non-finite after ``steps_done`` steps."""
+    return SimulationError(
+        f"case {run.case.name!r}: non-finite state at t = {steps_done * run.dt:.6f} s "
+        f"(step {run.dt:.3g} s); the step may be too large for this case's stiffness")
+
+
+def finish(run: Run, raw: np.ndarray) -> SimulationResult:
+    """The record of a run from its raw recordings ``(n_recorders, n_steps)``."""
+    if run.decimation > 1:
+        raw = scipy.signal.resample_poly(raw, 1, run.decimation, axis=1)
+    raw = raw[:, run.n_settle:run.n_settle + run.n_keep]
+    channels = {}
+    for name, start, stop in run.layout:
+        channels[name] = raw[start] if stop - start == 1 else raw[start:stop]
+    return SimulationResult(case=run.case, fs=run.case.signal.fs, channels=channels,
+                            step=run.dt, static_state=run.q0.copy())
+
+
 def simulate(case: Case, *, step: float | None = None,
              bearing_model: str = "nonlinear") -> SimulationResult:
     """Simulate one case and return its record.
@@ -167,37 +248,9 @@ def simulate(case: Case, *, step: float | None = None,
     SimulationError
         If the state becomes non-finite; the message names the case and time.
     """
-    sig = case.signal
-    if step is None:
-        q_dec, dt = sig.decimation, sig.step
-    else:
-        q_dec = round(1.0 / (sig.fs * step))
-        if q_dec < 1 or abs(q_dec * step * sig.fs - 1.0) > 1e-9:
-            raise ValueError(f"step = {step!r} s: accepted 1/(fs q) for an integer q >= 1 "
-                             f"(fs = {sig.fs} Hz)")
-        dt = step
-    model = build_model(case, bearing_model)
-    args = rhs_arrays(model)
-    # Every case starts from the healthy gearbox's static equilibrium: the faults act
-    # from t = 0 and their transient goes with the settle time. A compound case and
-    # each of its faults alone thus share their start (the contribution labels need it).
-    q = static_equilibrium(model, 0.0, with_faults=False)
-    v = np.zeros_like(q)
-    q_static = q.copy()
-    n_settle = int(round(sig.settle_time * sig.fs))
-    n_keep = int(round(sig.duration * sig.fs))
-    n_out = n_settle + n_keep + PAD_SAMPLES
-    kinds, dofs, offsets, layout = _recorders(model, sig.channels)
-    raw, status, done = rk4(q, v, 0.0, dt, n_out * q_dec, kinds, dofs, offsets, args)
+    run = prepare(case, step=step, bearing_model=bearing_model)
+    raw, status, done = rk4(run.q0.copy(), np.zeros_like(run.q0), 0.0, run.dt, run.n_steps,
+                            *run.recorders, run.args)
     if status != STATUS_OK:
-        raise SimulationError(
-            f"case {case.name!r}: non-finite state at t = {done * dt:.6f} s "
-            f"(step {dt:.3g} s); the step may be too large for this case's stiffness")
-    if q_dec > 1:
-        raw = scipy.signal.resample_poly(raw, 1, q_dec, axis=1)
-    raw = raw[:, n_settle:n_settle + n_keep]
-    channels = {}
-    for name, start, stop in layout:
-        channels[name] = raw[start] if stop - start == 1 else raw[start:stop]
-    return SimulationResult(case=case, fs=sig.fs, channels=channels, step=dt,
-                            static_state=q_static)
+        raise failure(run, done)
+    return finish(run, raw)

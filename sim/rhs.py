@@ -28,8 +28,9 @@ TWO_PI = 2.0 * math.pi
 def rhs_arrays(model) -> tuple:
     """The arrays :func:`accelerations` reads, in its argument order after ``a``.
 
-    The mesh phases are passed as (cos, sin) of 2 pi phase, and a scratch
-    array for the balls' fault deflections comes last.
+    The mesh phases are passed as (cos, sin) of 2 pi phase; the faults, as
+    ``(1, n_faults, 8)`` (they lead with the record, as in :mod:`sim.batch`), and
+    a scratch array for the balls' fault deflections after them.
     """
     n = model.n_dof
     stiff = model.linear[:, :n].tocsr()
@@ -50,7 +51,7 @@ def rhs_arrays(model) -> tuple:
             model.mesh_fourier, float(model.mesh_rate),
             model.bearing_index if model.bearing_model == "nonlinear"
             else np.zeros((0, 4), dtype=np.int64),
-            model.ball_params, model.faults, np.zeros(int(model.ball_params[0])),
+            model.ball_params, model.faults[None], np.zeros((1, int(model.ball_params[0]))),
             *effect_arrays(model))
 
 
@@ -60,7 +61,7 @@ FAULTS_ARG = 17
 
 def without_faults(args: tuple) -> tuple:
     """:func:`rhs_arrays`' tuple with the faults left out (the healthy gearbox's)."""
-    return args[:FAULTS_ARG] + (args[FAULTS_ARG][:0],) + args[FAULTS_ARG + 1:]
+    return args[:FAULTS_ARG] + (args[FAULTS_ARG][:, :0],) + args[FAULTS_ARG + 1:]
 
 
 FLAG_DRIVE, FLAG_CONTACT_LOSS, FLAG_BALL_TERMS = range(3)
@@ -103,9 +104,9 @@ def effect_arrays(model) -> tuple:
     return (flags, drive.values, float(drive.rate), forces[:, 0].astype(np.int64),
             forces[:, 1].astype(np.int64), forces[:, 2].copy(), drive.slip,
             int(drive.gravity), weighted, np.ascontiguousarray(fx.gravity[:, weighted]),
-            drive.mesh, fx.ball_offsets, np.cos(fx.ball_offsets[:, 0]),
-            np.sin(fx.ball_offsets[:, 0]), np.cos(steps), np.sin(steps), fx.fault_start,
-            fx.fault_ball)
+            drive.mesh, fx.ball_offsets[None], np.cos(fx.ball_offsets[:, 0]),
+            np.sin(fx.ball_offsets[:, 0]), np.cos(steps), np.sin(steps), fx.fault_start[None],
+            fx.fault_ball[None])
 
 
 @numba.njit(cache=True, inline="always")
@@ -136,101 +137,104 @@ def spall_profile(offset, half_width, edge):
 
 
 @numba.njit(cache=True)
-def fault_deflections(faults, planet, cage, step, t, planet_speed, ball_spin, w):
-    """Add the faults' deflection terms of every ball of one bearing to ``w`` [m].
+def fault_deflections(faults, b, planet, cage, step, t, planet_speed, ball_spin, w):
+    """Add record b's faults' deflection terms of every ball of one bearing to ``w[b]`` [m].
 
     Ball j stands at ``cage + j step`` [rad]. Waviness terms use the
     angle-addition recurrence across the balls (one sine and cosine per
-    fault); a spall only reaches the balls nearest to it.
+    fault); a spall only reaches the balls nearest to it. ``faults`` is
+    ``(records, n_faults, 8)`` and ``w`` ``(records, n_balls)``: the single-record kernel
+    passes one record (b = 0), :mod:`sim.batch` many, without a view of either.
     """
-    n_balls = w.shape[0]
-    for f in range(faults.shape[0]):
-        if int(faults[f, 1]) != planet:
+    n_balls = w.shape[1]
+    for f in range(faults.shape[1]):
+        if int(faults[b, f, 1]) != planet:
             continue
-        kind = int(faults[f, 0])
+        kind = int(faults[b, f, 0])
         if kind <= 1:  # race waviness, inner fixed in the carrier frame, outer turning
-            order = faults[f, 2]
+            order = faults[b, f, 2]
             start = order * (cage if kind == 0 else cage - planet_speed * t)
             c, s = math.cos(start), math.sin(start)
             cr, sr = math.cos(order * step), math.sin(order * step)
             for j in range(n_balls):
-                w[j] += faults[f, 3] * c
+                w[b, j] += faults[b, f, 3] * c
                 c, s = c * cr - s * sr, s * cr + c * sr
         elif kind == 2:  # ball waviness: both contacts of every ball
             psi = ball_spin * t
-            order = faults[f, 2]
-            dw = faults[f, 3] * (math.cos(order * psi) + math.cos(order * (psi + math.pi)))
+            order = faults[b, f, 2]
+            dw = faults[b, f, 3] * (math.cos(order * psi) + math.cos(order * (psi + math.pi)))
             for j in range(n_balls):
-                w[j] += dw
+                w[b, j] += dw
         elif kind <= 4:  # race spall, inner fixed in the carrier frame, outer turning
-            centre = faults[f, 4] + (0.0 if kind == 3 else planet_speed * t)
-            half_width = faults[f, 5]
+            centre = faults[b, f, 4] + (0.0 if kind == 3 else planet_speed * t)
+            half_width = faults[b, f, 5]
             nearest = int(math.floor(_wrap(centre - cage) / step + 0.5))
             reach = int(half_width / step) + 1
             for k in range(nearest - reach, nearest + reach + 1):
                 j = k % n_balls
-                w[j] -= faults[f, 6] * spall_profile(_wrap(cage + k * step - centre),
-                                                     half_width, faults[f, 7])
+                w[b, j] -= faults[b, f, 6] * spall_profile(_wrap(cage + k * step - centre),
+                                                     half_width, faults[b, f, 7])
         else:  # spall on ball 0, meeting the outer then the inner race
-            psi = faults[f, 4] + ball_spin * t
-            depth = max(spall_profile(_wrap(psi), faults[f, 5], faults[f, 7]),
-                        spall_profile(_wrap(psi - math.pi), faults[f, 5], faults[f, 7]))
-            w[0] -= faults[f, 6] * depth
+            psi = faults[b, f, 4] + ball_spin * t
+            depth = max(spall_profile(_wrap(psi), faults[b, f, 5], faults[b, f, 7]),
+                        spall_profile(_wrap(psi - math.pi), faults[b, f, 5], faults[b, f, 7]))
+            w[b, 0] -= faults[b, f, 6] * depth
 
 
 @numba.njit(cache=True)
-def fault_deflections_per_ball(faults, fault_start, fault_ball, planet, offsets, cage, step,
-                               t, planet_speed, ball_spin, w):
+def fault_deflections_per_ball(faults, fault_start, fault_ball, b, planet, offsets, cage,
+                               step, t, planet_speed, ball_spin, w):
     """:func:`fault_deflections` for balls off even spacing or with waviness of their own.
 
-    Ball j stands at ``cage + j step + offsets[planet, j]``; ``fault_start`` and ``fault_ball``
-    hold each fault's per-ball rotations (race waviness: the first ball's offset and the
-    angle from ball to ball, times the order; ball waviness: each ball's own phase and
-    amplitude factor), see :func:`sim.effects.fault_ball_terms`.
+    Ball j of record b stands at ``cage + j step + offsets[b, planet, j]``; ``fault_start``
+    and ``fault_ball`` hold each fault's per-ball rotations (race waviness: the first
+    ball's offset and the angle from ball to ball, times the order; ball waviness: each
+    ball's own phase and amplitude factor), see :func:`sim.effects.fault_ball_terms`.
+    Every array leads with the record, as in :func:`fault_deflections`.
     """
-    n_balls = w.shape[0]
-    for f in range(faults.shape[0]):
-        if int(faults[f, 1]) != planet:
+    n_balls = w.shape[1]
+    for f in range(faults.shape[1]):
+        if int(faults[b, f, 1]) != planet:
             continue
-        kind = int(faults[f, 0])
+        kind = int(faults[b, f, 0])
         if kind <= 1:  # race waviness at each ball's own angle
-            order = faults[f, 2]
+            order = faults[b, f, 2]
             start = order * (cage if kind == 0 else cage - planet_speed * t)
             c0, s0 = math.cos(start), math.sin(start)
             # cos(N (cage + d_0)), then on to each next ball by N (step + d_{j+1} - d_j)
-            c = c0 * fault_start[f, 0] - s0 * fault_start[f, 1]
-            s = s0 * fault_start[f, 0] + c0 * fault_start[f, 1]
+            c = c0 * fault_start[b, f, 0] - s0 * fault_start[b, f, 1]
+            s = s0 * fault_start[b, f, 0] + c0 * fault_start[b, f, 1]
             for j in range(n_balls):
-                w[j] += faults[f, 3] * c
-                c, s = (c * fault_ball[f, j, 0] - s * fault_ball[f, j, 1],
-                        s * fault_ball[f, j, 0] + c * fault_ball[f, j, 1])
+                w[b, j] += faults[b, f, 3] * c
+                c, s = (c * fault_ball[b, f, j, 0] - s * fault_ball[b, f, j, 1],
+                        s * fault_ball[b, f, j, 0] + c * fault_ball[b, f, j, 1])
         elif kind == 2:  # ball waviness, each ball its own phase and amplitude
-            order = faults[f, 2]
+            order = faults[b, f, 2]
             if int(order) % 2 == 1:  # odd: the two contacts cancel, as in the ideal path
                 continue
             # Both contacts, psi and psi + pi, of an even order: twice the one term.
             angle = order * ball_spin * t
             cos_sum, sin_sum = 2.0 * math.cos(angle), 2.0 * math.sin(angle)
             for j in range(n_balls):
-                w[j] += faults[f, 3] * (cos_sum * fault_ball[f, j, 0]
-                                        - sin_sum * fault_ball[f, j, 1])
+                w[b, j] += faults[b, f, 3] * (cos_sum * fault_ball[b, f, j, 0]
+                                        - sin_sum * fault_ball[b, f, j, 1])
         elif kind <= 4:  # race spall, reached by the balls nearest to it
-            centre = faults[f, 4] + (0.0 if kind == 3 else planet_speed * t)
-            half_width = faults[f, 5]
+            centre = faults[b, f, 4] + (0.0 if kind == 3 else planet_speed * t)
+            half_width = faults[b, f, 5]
             nearest = int(math.floor(_wrap(centre - cage) / step + 0.5))
             # A ball sits at most a few degrees off its place (effects.ball_spacing_rms_deg
             # <= 5): the even path's reach, one pitch beyond the spall, still covers it.
             reach = int(half_width / step) + 1
             for k in range(nearest - reach, nearest + reach + 1):
                 j = k % n_balls
-                w[j] -= faults[f, 6] * spall_profile(
-                    _wrap(cage + k * step + offsets[planet, j] - centre), half_width,
-                    faults[f, 7])
+                w[b, j] -= faults[b, f, 6] * spall_profile(
+                    _wrap(cage + k * step + offsets[b, planet, j] - centre), half_width,
+                    faults[b, f, 7])
         else:  # spall on ball 0, meeting the outer then the inner race
-            psi = faults[f, 4] + ball_spin * t
-            depth = max(spall_profile(_wrap(psi), faults[f, 5], faults[f, 7]),
-                        spall_profile(_wrap(psi - math.pi), faults[f, 5], faults[f, 7]))
-            w[0] -= faults[f, 6] * depth
+            psi = faults[b, f, 4] + ball_spin * t
+            depth = max(spall_profile(_wrap(psi), faults[b, f, 5], faults[b, f, 7]),
+                        spall_profile(_wrap(psi - math.pi), faults[b, f, 5], faults[b, f, 7]))
+            w[b, 0] -= faults[b, f, 6] * depth
 
 
 @numba.njit(cache=True)
@@ -241,7 +245,8 @@ def accelerations(t, q, v, a, k_ptr, k_idx, k_val, c_ptr, c_idx, c_val, force, m
                   first_sin, step_cos, step_sin, fault_start, fault_ball):
     """Write the accelerations at time t [s] of state (q, v) into ``a``.
 
-    ``work`` is scratch space of at least n_balls floats. The arguments after ``work``
+    ``work`` is scratch space of ``(1, n_balls)``. The faults and the per-ball terms lead
+    with the record (one here, many in :mod:`sim.batch`). The arguments after ``work``
     are :func:`effect_arrays`'. Returns the largest
     ball load of the step [N] (for diagnostics).
     """
@@ -307,9 +312,8 @@ def accelerations(t, q, v, a, k_ptr, k_idx, k_val, c_ptr, c_idx, c_val, force, m
         stiffness, clearance = b_params[1], b_params[2]
         cage_speed, cage_phase, planet_speed, ball_spin = (b_params[3], b_params[4],
                                                            b_params[5], b_params[6])
-        has_fault = faults.shape[0] > 0
+        has_fault = faults.shape[1] > 0
         cage = cage_phase + cage_speed * t
-        w = work[:n_balls]
         step = TWO_PI / n_balls
         cs, ss = math.cos(step), math.sin(step)
         c0, s0 = math.cos(cage), math.sin(cage)
@@ -319,7 +323,8 @@ def accelerations(t, q, v, a, k_ptr, k_idx, k_val, c_ptr, c_idx, c_val, force, m
             de = q[ie] - q[oe]
             fz = 0.0
             fe = 0.0
-            w[:] = 0.0
+            for j in range(n_balls):
+                work[0, j] = 0.0
             cage_p = cage
             c, s = c0, s0
             if has_drive and slip_row[p] >= 0:  # the cage turned by its slip xi
@@ -329,9 +334,10 @@ def accelerations(t, q, v, a, k_ptr, k_idx, k_val, c_ptr, c_idx, c_val, force, m
                 c, s = c0 * cx - s0 * sx, s0 * cx + c0 * sx
             if not ball_terms:  # evenly spaced balls, the cage slipping or not
                 if has_fault:
-                    fault_deflections(faults, p, cage_p, step, t, planet_speed, ball_spin, w)
+                    fault_deflections(faults, 0, p, cage_p, step, t, planet_speed, ball_spin,
+                                      work)
                 for j in range(n_balls):
-                    delta = dz * c + de * s - clearance + w[j]
+                    delta = dz * c + de * s - clearance + work[0, j]
                     if delta > 0.0:
                         load = stiffness * delta * math.sqrt(delta)
                         fz += load * c
@@ -341,16 +347,16 @@ def accelerations(t, q, v, a, k_ptr, k_idx, k_val, c_ptr, c_idx, c_val, force, m
                     c, s = c * cs - s * ss, s * cs + c * ss
             else:  # balls off even spacing, or with waviness of their own
                 if has_fault:
-                    fault_deflections_per_ball(faults, fault_start, fault_ball, p,
+                    fault_deflections_per_ball(faults, fault_start, fault_ball, 0, p,
                                                ball_offsets, cage_p, step, t,
-                                               planet_speed, ball_spin, w)
+                                               planet_speed, ball_spin, work)
                 # ball 0 at cage + d_0, then ball to ball by step + d_{j+1} - d_j
                 c, s = c * first_cos[p] - s * first_sin[p], s * first_cos[p] + c * first_sin[p]
                 for j in range(n_balls):
                     cj, sj = c, s
                     c, s = (c * step_cos[p, j] - s * step_sin[p, j],
                             s * step_cos[p, j] + c * step_sin[p, j])
-                    delta = dz * cj + de * sj - clearance + w[j]
+                    delta = dz * cj + de * sj - clearance + work[0, j]
                     if delta > 0.0:
                         load = stiffness * delta * math.sqrt(delta)
                         fz += load * cj

@@ -4,3 +4,4 @@ kind: dask
 workers: 0
 address: ???
 progress: true
+batch: 8                # records per task, their runs integrated together (sim.batch)

@@ -3,3 +3,4 @@ kind: local
 workers: 0
 address: null
 progress: true
+batch: 8                # records per task, their runs integrated together (sim.batch)

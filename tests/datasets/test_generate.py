@@ -124,7 +124,7 @@ def test_a_larger_dataset_copies_the_records_a_smaller_one_holds(serial_referenc
 def test_sigkill_mid_run_leaves_no_partial_file_and_resume_matches(serial_reference,
                                                                    tmp_path):
     out = tmp_path / "d.h5"
-    args = [sys.executable, "-m", "datasets.generate", *TINY, "executor=serial",
+    args = [sys.executable, "-m", "datasets.generate", *TINY, "executor=serial", "executor.batch=1",
             f"dataset.output={out}", f"hydra.run.dir={tmp_path / 'run'}"]
     proc = subprocess.Popen(args, cwd=REPO, stdout=subprocess.DEVNULL,
                             stderr=subprocess.DEVNULL)
@@ -148,16 +148,20 @@ def test_sigkill_mid_run_leaves_no_partial_file_and_resume_matches(serial_refere
 
 
 def test_a_failing_record_is_retried_then_reported_not_stored(tmp_path, monkeypatch):
-    real = sim.simulate
+    import sim.batch
+
+    real = sim.batch.simulate_batch
     calls = []
 
-    def flaky(case, **kwargs):
-        if case.name.startswith("record3"):
-            calls.append(case.name)
-            raise sim.SimulationError(f"case {case.name!r}: injected failure")
-        return real(case, **kwargs)
+    def flaky(cases, **kwargs):
+        results = real(cases, **kwargs)
+        for k, case in enumerate(cases):
+            if case.name == "record3":
+                calls.append(case.name)
+                results[k] = sim.SimulationError(f"case {case.name!r}: injected failure")
+        return results
 
-    monkeypatch.setattr(sim, "simulate", flaky)
+    monkeypatch.setattr(sim.batch, "simulate_batch", flaky)
     summary = generate(config(tmp_path, "d.h5", "executor=serial", "dataset.max_retries=2"))
     assert list(summary.failures) == [3] and "injected failure" in summary.failures[3]
     assert len(calls) == 3  # the first try and two retries
@@ -166,7 +170,7 @@ def test_a_failing_record_is_retried_then_reported_not_stored(tmp_path, monkeypa
         assert list(f["failed/index"][:]) == [3]
         assert f["signals"].shape[0] == 4
     # Once the cause is gone, rerunning the same command gives it another chance.
-    monkeypatch.setattr(sim, "simulate", real)
+    monkeypatch.setattr(sim.batch, "simulate_batch", real)
     again = generate(config(tmp_path, "d.h5", "executor=serial", "dataset.max_retries=2"))
     assert again.written == 1 and not again.failures
     with h5py.File(again.output, "r") as f:
@@ -174,14 +178,16 @@ def test_a_failing_record_is_retried_then_reported_not_stored(tmp_path, monkeypa
 
 
 def test_a_dying_worker_is_retried_then_reported(tmp_path, monkeypatch):
-    real = sim.simulate
+    import sim.batch
 
-    def fatal(case, **kwargs):
-        if case.name.startswith("record1"):
+    real = sim.batch.simulate_batch
+
+    def fatal(cases, **kwargs):
+        if any(case.name.startswith("record1") for case in cases):
             os._exit(17)  # the worker process dies mid-record
-        return real(case, **kwargs)
+        return real(cases, **kwargs)
 
-    monkeypatch.setattr(sim, "simulate", fatal)  # forked workers inherit the patch
+    monkeypatch.setattr(sim.batch, "simulate_batch", fatal)  # forked workers inherit it
     summary = generate(config(tmp_path, "d.h5", "executor=local", "executor.workers=2",
                               "dataset.max_retries=1"))
     assert list(summary.failures) == [1] and "worker died" in summary.failures[1]

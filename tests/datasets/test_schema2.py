@@ -200,8 +200,10 @@ def _read(path):
 
 @pytest.fixture(scope="module")
 def serial_file(tmp_path_factory):
+    """The records one at a time (each record's runs still batched together)."""
     out = tmp_path_factory.mktemp("serial") / "d.h5"
-    summary = generate(config(*SMALL, "executor=serial", f"dataset.output={out}"))
+    summary = generate(config(*SMALL, "executor=serial", "executor.batch=1",
+                              f"dataset.output={out}"))
     assert summary.written == 5 and not summary.failures
     return out
 
@@ -216,6 +218,13 @@ def test_units_and_records_are_the_same_on_a_local_pool(serial_file, tmp_path):
     summary = generate(config(*SMALL, "executor=local", "executor.workers=2",
                               f"dataset.output={tmp_path}/d.h5"))
     _assert_same(_read(summary.output), _read(serial_file))
+
+
+def test_records_do_not_depend_on_how_many_are_batched_together(serial_file, tmp_path):
+    for batch in (2, 5):
+        summary = generate(config(*SMALL, "executor=serial", f"executor.batch={batch}",
+                                  f"dataset.output={tmp_path}/b{batch}.h5"))
+        _assert_same(_read(summary.output), _read(serial_file))
 
 
 def test_units_and_records_are_the_same_on_dask(serial_file, tmp_path):

@@ -303,9 +303,11 @@ def test_balls_off_even_spacing_see_each_fault_at_their_own_angle():
         # Ball 2 right under the spall's centre: it must reach the full depth.
         cage = faults[2, 4] - 2 * step - offsets[2] if keep == [2] else 0.37
         angles = cage + step * np.arange(n_balls) + offsets
-        w = np.zeros(n_balls)
-        fault_deflections_per_ball(faults[keep], fx.fault_start[keep], fx.fault_ball[keep], 0,
-                                   fx.ball_offsets, cage, step, t, planet_speed, spin, w)
+        w = np.zeros((1, n_balls))
+        fault_deflections_per_ball(faults[keep][None], fx.fault_start[keep][None],
+                                   fx.fault_ball[keep][None], 0, 0, fx.ball_offsets[None],
+                                   cage, step, t, planet_speed, spin, w)
+        w = w[0]
         kind, _, order, amplitude, centre, half_width, depth, _ = faults[keep[0]]
         if kind == 0:
             expected = amplitude * np.cos(order * angles)

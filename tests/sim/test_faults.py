@@ -36,11 +36,11 @@ def test_effective_depth_is_capped_by_the_ball_curvature():
 def _deflections(case, t):
     model = build_model(case)
     n_b = case.bearing.n_balls
-    w = np.zeros(n_b)
+    w = np.zeros((1, n_b))  # the kernel's arrays lead with the record (one here)
     cage = model.ball_params[4] + model.ball_params[3] * t
-    fault_deflections(model.faults, 0, cage, 2 * math.pi / n_b, t, model.ball_params[5],
-                      model.ball_params[6], w)
-    return w
+    fault_deflections(model.faults[None], 0, 0, cage, 2 * math.pi / n_b, t,
+                      model.ball_params[5], model.ball_params[6], w)
+    return w[0]
 
 
 def test_faults_on_one_bearing_superpose():
