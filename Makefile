@@ -16,7 +16,7 @@ QUIET := executor.progress=false
 QUIET_TRAIN := trainer.progress=false
 
 .DEFAULT_GOAL := help
-.PHONY: help env demo demo-sim test test-slow lint bench bench-diagnosis \
+.PHONY: help env demo demo-sim test test-slow lint bench bench-projection bench-diagnosis \
 	archive-bench-20k archive-bench-long archive-bench-long-10k \
 	archive-bench-without-same-part clean
 
@@ -56,9 +56,13 @@ test-slow: env  ## the long checks only
 lint: env  ## ruff
 	$(BIN)/ruff check .
 
-bench: env  ## speed benchmarks: simulation and generation (figures in the README)
+bench: env  ## speed benchmarks: simulation, batched integration, generation (docs/SPEED.md)
 	$(BIN)/python benchmarks/sim_speed.py
+	$(BIN)/python benchmarks/batch_speed.py
 	$(BIN)/python benchmarks/generate_speed.py
+
+bench-projection: env  ## 10,000 records' time from 1,000, batched and single-record (~40 min, 2 cores)
+	$(BIN)/python benchmarks/generation_projection.py --records 1000 --batch 8 0
 
 bench-diagnosis: env  ## the benchmark of record: 10,000 records, CNN vs baselines (~3.5 h, 2 cores)
 	$(BIN)/python -m datasets.generate dataset=benchmark $(QUIET) \

@@ -2,12 +2,14 @@
 
 Public face: parameters (:class:`Case` and its parts, :class:`Fault`,
 :data:`PARTS`), the named bearings (:data:`NAMED_BEARINGS`, :func:`named_bearing`),
-:func:`simulate`, :func:`characteristic_frequencies`,
+:func:`simulate` (one record) and :func:`simulate_batch` (many records of one
+structure integrated together), :func:`characteristic_frequencies`,
 :func:`static_equilibrium`, :func:`bearing_load_distribution` and the modal
 analysis in :mod:`sim.modal`.
 """
 
 from .assembly import Model, build_model
+from .batch import simulate_batch
 from .bearings import NAMED_BEARINGS, NamedBearing, named_bearing
 from .integrate import SimulationError, SimulationResult, simulate
 from .kinematics import (
@@ -37,5 +39,5 @@ __all__ = [
     "Fault", "Gearbox", "Model", "NamedBearing", "Operating", "ParameterError", "Signal",
     "SimulationError", "SimulationResult", "bearing_frequencies", "bearing_load_distribution",
     "build_model", "characteristic_frequencies", "named_bearing", "required_sampling_rate",
-    "simulate", "static_equilibrium",
+    "simulate", "simulate_batch", "static_equilibrium",
 ]
