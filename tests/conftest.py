@@ -1,6 +1,7 @@
 """Fixtures and helpers shared across the test packages."""
 
 import importlib.util
+import os
 from pathlib import Path
 
 import pytest
@@ -8,6 +9,19 @@ from hydra import compose, initialize_config_dir
 
 ROOT = Path(__file__).resolve().parents[1]
 CONFIG_DIR = ROOT / "configs"
+
+try:
+    from hypothesis import settings
+except ImportError:  # a dev dependency: only the property tests need it
+    pass
+else:
+    # "ci", the default: the same examples on every run (derandomize, no example
+    # database), a modest number, no deadline (a first call compiles or opens files).
+    # HYPOTHESIS_PROFILE=explore draws new examples on each run, ten times as many.
+    settings.register_profile("ci", derandomize=True, database=None, deadline=None,
+                              max_examples=50)
+    settings.register_profile("explore", deadline=None, max_examples=500)
+    settings.load_profile(os.environ.get("HYPOTHESIS_PROFILE", "ci"))
 
 
 def load_script(folder: str, name: str):
