@@ -380,7 +380,10 @@ class MetricsCSV:
         rows = []
         if keep_epochs and path.exists():
             with open(path, newline="") as fh:
-                rows = [r for r in csv.DictReader(fh) if int(r["epoch"]) <= keep_epochs]
+                # A run killed mid-write leaves a partial last row: only whole ones count.
+                rows = [r for r in csv.DictReader(fh)
+                        if None not in r.values() and r["epoch"].isdigit()
+                        and int(r["epoch"]) <= keep_epochs]
         with open(path, "w", newline="") as fh:
             writer = csv.DictWriter(fh, fieldnames=METRIC_COLUMNS)
             writer.writeheader()

@@ -31,7 +31,9 @@ would be judged on noisy ones. Writes
 ``results.md``, ``results.json`` and ``accuracy_vs_snr.png`` into ``--out``
 and prints the table. Inference time is wall time per record
 of ``predict`` (the coherence baseline's includes simulating its references
-at conditions it has not met yet).
+at conditions it has not met yet). A ``--data`` file that is not a whole dataset
+file with finite samples (:func:`datasets.file_check.check_dataset_file`) is refused
+before any work: one line on stderr, exit code 2.
 """
 
 from __future__ import annotations
@@ -48,6 +50,7 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from datasets.features import add_noise  # noqa: E402
+from datasets.file_check import DatasetFileError, check_dataset_file  # noqa: E402
 from datasets.noise_floor import NOISE_ON, NoiseFloor  # noqa: E402
 from datasets.splits import split_records  # noqa: E402
 from datasets.store import load_arrays  # noqa: E402
@@ -409,6 +412,11 @@ def main(argv=None) -> int:
                 takes_any_length(ckpt)
     except ValueError as err:
         parser.error(str(err))
+    try:  # the file whole and finite, before any work: one line, no usage
+        check_dataset_file(args.data[0])
+    except (DatasetFileError, FileNotFoundError) as err:
+        print(f"diagnosis: error: --data {err}", file=sys.stderr)
+        return 2
     data = load_arrays(args.data[0])
     if args.contribution_label == "coherence":
         data["contributions"] = data["contributions_coherence"]

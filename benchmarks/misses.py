@@ -157,6 +157,12 @@ def parse_checkpoint_arguments(parser: argparse.ArgumentParser, argv=None):
     for name in ("data", "checkpoint"):
         if not Path(getattr(args, name)).is_file():
             parser.error(f"--{name} {getattr(args, name)}: no such file")
+    from datasets.file_check import DatasetFileError, check_dataset_file
+
+    try:  # whole and finite, before the network is loaded
+        check_dataset_file(args.data)
+    except DatasetFileError as err:
+        parser.error(f"--data {err}")
     return args
 
 

@@ -5,7 +5,8 @@ torch is imported only by :class:`IASDataset`):
 
 - generating: :func:`load_config` (a composed Hydra config to a validated one),
   :func:`generate`;
-- reading: :func:`load_arrays` (plain arrays of chosen rows), :func:`split_records`,
+- reading: :func:`check_dataset_file` (a file checked before any work),
+  :func:`load_arrays` (plain arrays of chosen rows), :func:`split_records`,
   :class:`IASDataset` (the torch Dataset), :class:`Preprocessor` (a measured record to
   a network's input), :func:`add_noise`;
 - references at each operating condition: :class:`HealthyReference`, :class:`NoiseFloor`.
@@ -17,7 +18,7 @@ _PUBLIC = {
     "load_config": "schema", "generate": "generate", "load_arrays": "store",
     "split_records": "splits", "IASDataset": "torch_dataset", "Preprocessor": "preprocess",
     "add_noise": "features", "HealthyReference": "healthy_reference",
-    "NoiseFloor": "noise_floor",
+    "NoiseFloor": "noise_floor", "check_dataset_file": "file_check",
 }
 __all__ = sorted(_PUBLIC)
 

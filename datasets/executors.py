@@ -60,11 +60,14 @@ def run_local(resolved: dict, indices: Iterable[int], workers: int,
                              initializer=prepare_process) as pool:
         futures = {pool.submit(task, resolved, chunk, batch): chunk
                    for chunk in chunks(indices, batch, workers)}
-        for future in as_completed(futures):
-            try:
-                yield from future.result()
-            except BrokenProcessPool:
-                unfinished.extend(futures[future])
+        try:
+            for future in as_completed(futures):
+                try:
+                    yield from future.result()
+                except BrokenProcessPool:
+                    unfinished.extend(futures[future])
+        finally:  # the caller stopped (a full disk, Ctrl-C): run no more of its records
+            pool.shutdown(wait=True, cancel_futures=True)
     # A worker died and took the pool's pending records with it: run those one by
     # one, each in a pool of its own, so that only the record that kills its
     # worker is blamed.

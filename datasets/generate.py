@@ -28,8 +28,9 @@ from sim import ParameterError
 
 from . import executors
 from .labels import class_name
+from .output_lock import OutputLock
 from .schema import GenerateConfig, load_config
-from .store import SCHEMA_VERSION, PartStore, StoreError, assemble, stored_records
+from .store import SCHEMA_VERSION, PartStore, StoreError, assemble, out_of_space, stored_records
 from .units import unit_family
 
 EXIT_CONFIG = 2
@@ -82,14 +83,33 @@ def generate(config: GenerateConfig) -> Summary:
     Raises
     ------
     datasets.store.StoreError
-        If the output belongs to another config and overwrite is off.
+        If the output belongs to another config and overwrite is off, another
+        generator is writing it (:class:`datasets.output_lock.OutputLocked`), or the
+        file system refuses to take more bytes (the finished records are kept).
     """
-    from omegaconf import OmegaConf
-
     ds = config.dataset
     start = time.perf_counter()
     reusable = {path: _reusable(config, path) for path in ds.reuse}  # checked before any work
     parts = PartStore(ds.output)
+    with OutputLock(ds.output):
+        try:
+            return _generate(config, parts, reusable, start)
+        except OSError as err:
+            if not out_of_space(err):
+                raise
+            kept = len(parts.done())
+            raise StoreError(
+                f"{ds.output}: the file system refused to write more ({err}); no "
+                f"half-written file is left, and the {kept} finished records are kept in "
+                f"{parts.dir}: free space (or raise the quota) and rerun the same command, "
+                "which resumes from them") from None
+
+
+def _generate(config: GenerateConfig, parts: PartStore, reusable: dict,
+              start: float) -> Summary:
+    from omegaconf import OmegaConf
+
+    ds = config.dataset
     config_yaml = OmegaConf.to_yaml(OmegaConf.create(config.resolved))
     fingerprint = config.fingerprint()
     parts.open(fingerprint, config_yaml, ds.overwrite)
@@ -152,8 +172,13 @@ def _reusable(config: GenerateConfig, path) -> list[int]:
     import h5py
     from omegaconf import OmegaConf
 
+    from .file_check import DatasetFileError, check_dataset_file
     from .schema import fingerprint_of
 
+    try:
+        check_dataset_file(path)
+    except (DatasetFileError, FileNotFoundError) as err:
+        raise StoreError(f"dataset.reuse: {err}") from None
     try:
         with h5py.File(path, "r") as f:
             version = f.attrs.get("schema_version")

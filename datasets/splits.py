@@ -23,7 +23,9 @@ Three ways to split (:func:`split_records`):
   the rest; a condition (input speed, load torque) is never in two splits.
 
 This module reads only the small per-record arrays (labels, operating
-conditions), never the signals, and does not import torch.
+conditions), and the signals only to check each file once before any work
+(:func:`read_table`'s ``scan_samples``, :mod:`datasets.file_check`); it does not
+import torch.
 """
 
 from __future__ import annotations
@@ -129,46 +131,56 @@ def as_paths(path_or_paths) -> tuple[Path, ...]:
     return paths
 
 
-def check_file(path: Path, f: h5py.File) -> str:
-    """The schema version of an open file; ValueError if this package cannot read it.
+def check_file(path: Path, f: h5py.File, *, scan_samples: bool = True) -> str:
+    """The schema version of an open file, checked whole before it is read.
 
     Schema 2.0 and 1.1 files are read (see :data:`datasets.store.READABLE_VERSIONS`).
-    """
-    from .store import StoreError, schema_version
+    The checks are :func:`datasets.file_check.check_dataset_file`'s: every dataset with
+    its shape and dtype, and with ``scan_samples`` every sample finite.
 
-    try:
-        found = schema_version(path, f)
-    except StoreError as err:
-        raise ValueError(str(err)) from None
-    missing = [k for k in ("signals", "labels/class_id", "operating/input_speed_rpm")
-               if k not in f]
-    if missing:
-        raise ValueError(f"{path} lacks {missing}: not a complete dataset file")
-    return found
+    Raises
+    ------
+    datasets.file_check.DatasetFileError
+        A ValueError naming the file, what is wrong and what to do.
+    """
+    from .file_check import check_open_file  # imports sim, through datasets.store
+
+    return check_open_file(path, f, scan_samples=scan_samples)
 
 
 def open_file(path: Path) -> h5py.File:
-    """Open a dataset file read-only, with clear errors for a missing or foreign file."""
-    if not path.exists():
-        raise FileNotFoundError(f"dataset file {path} does not exist")
-    try:
-        return h5py.File(path, "r")
-    except OSError as err:
-        raise OSError(f"{path} cannot be read as an HDF5 dataset file: {err}") from None
+    """Open a dataset file read-only, with clear errors for a missing, empty, foreign or
+    truncated file (:func:`datasets.file_check.open_dataset_file`); its contents are
+    checked by :func:`check_file`."""
+    from .file_check import open_dataset_file
+
+    return open_dataset_file(path)
 
 
-def read_table(path_or_paths) -> RecordTable:
-    """Read and check the per-record metadata of one or more files (no signals).
+def read_table(path_or_paths, *, scan_samples: bool = True) -> RecordTable:
+    """Read and check the per-record metadata of one or more files.
+
+    Parameters
+    ----------
+    path_or_paths : path or sequence of paths
+        Dataset files (:mod:`datasets.store` layout), concatenated in order.
+    scan_samples : bool
+        Also read every file's signals (and references) once, in blocks, to refuse
+        NaN and infinite samples and unreadable chunks before any work
+        (:func:`check_file`); they are not kept.
 
     Raises
     ------
     FileNotFoundError
         If a file does not exist (the message names it).
     ValueError
-        If a file's ``schema_version`` is not one of
-        :data:`datasets.store.READABLE_VERSIONS` (2.0, and 1.1 read with the fields
-        it has), or the files differ in schema version, sampling rate, samples per
-        record or fault-kind order.
+        A :class:`datasets.file_check.DatasetFileError` for a file that is empty,
+        not HDF5, truncated or corrupt, lacks a dataset or attribute, has one of
+        the wrong shape or dtype, holds non-finite samples, or has a
+        ``schema_version`` not among :data:`datasets.store.READABLE_VERSIONS`
+        (2.0, and 1.1 read with the fields it has); a ValueError if the files
+        differ in schema version, sampling rate, samples per record or
+        fault-kind order.
     """
     from .store import SCHEMA_VERSION, schema1_fields
 
@@ -179,7 +191,7 @@ def read_table(path_or_paths) -> RecordTable:
     names = ("class_id", "kinds", "contributions", "planet")
     for path in paths:
         with open_file(path) as f:
-            version = check_file(path, f)
+            version = check_file(path, f, scan_samples=scan_samples)
             n, n_samples = (int(x) for x in f["signals"].shape)
             meta = {"path": path, "fs": float(f.attrs["fs"]),
                     "fault_kinds": json.loads(f.attrs["fault_kinds"]),

@@ -44,10 +44,12 @@ with the fields they have; :func:`stored_records` (``dataset.reuse``) refuses th
 
 from __future__ import annotations
 
+import errno
 import json
 import os
 import shutil
 import subprocess
+import sys
 from datetime import datetime, timezone
 from pathlib import Path
 
@@ -84,11 +86,33 @@ class StoreError(RuntimeError):
 
 def _atomic_write_bytes(path: Path, data: bytes) -> None:
     tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
-    with open(tmp, "wb") as fh:
-        fh.write(data)
-        fh.flush()
-        os.fsync(fh.fileno())
-    os.replace(tmp, path)
+    try:
+        with open(tmp, "wb") as fh:
+            fh.write(data)
+            fh.flush()
+            os.fsync(fh.fileno())
+        os.replace(tmp, path)
+    except BaseException:  # a full disk, a kill: no partial file left behind
+        tmp.unlink(missing_ok=True)
+        raise
+
+
+OUT_OF_SPACE = (errno.ENOSPC, errno.EDQUOT, errno.EFBIG)
+"""Errors of a file system that refuses to grow a file: full, over quota, over the
+process's file-size limit."""
+
+
+def out_of_space(err: BaseException) -> bool:
+    """Whether ``err`` says the file system would not take more bytes.
+
+    h5py reports HDF5's write failures as an OSError without errno, the C library's
+    errno and message in its text, so the text is read too.
+    """
+    if isinstance(err, OSError) and err.errno in OUT_OF_SPACE:
+        return True
+    text = str(err)
+    return any(f"errno = {code}," in text or os.strerror(code) in text
+               for code in OUT_OF_SPACE)
 
 
 class PartStore:
@@ -230,6 +254,65 @@ def assemble(parts: PartStore, indices, *, fs: float, config_yaml: str,
     out = parts.output
     out.parent.mkdir(parents=True, exist_ok=True)
     tmp = out.with_name(f".{out.name}.{os.getpid()}.tmp")
+    try:
+        _in_child(_write_file, tmp, parts, indices, references=references, fs=fs,
+                  config_yaml=config_yaml, fingerprint=fingerprint, unit_family=unit_family)
+        os.replace(tmp, out)
+    except BaseException:  # a full disk, a kill: no half-written file left behind
+        tmp.unlink(missing_ok=True)
+        raise
+    return out
+
+
+def _in_child(function, *args, **kwargs) -> None:
+    """Run ``function`` in a child process; raise what it raised, as this process would.
+
+    The HDF5 library cannot always close a file whose write failed (a full disk): it
+    may crash the process freeing it. The child reports its outcome through a pipe and
+    leaves at once, so that the generator survives to say what happened.
+    """
+    import multiprocessing
+
+    context = multiprocessing.get_context(
+        "fork" if sys.platform.startswith("linux") else "spawn")
+    receive, send = context.Pipe(duplex=False)
+    child = context.Process(target=_child_main, args=(send, function, args, kwargs))
+    child.start()
+    send.close()
+    try:
+        outcome = receive.recv()
+    except EOFError:  # it died before it could say why
+        outcome = None
+    finally:
+        child.join()
+        receive.close()
+    if outcome is None:
+        outcome = ("died", None, None, f"the writing process died, exit code {child.exitcode}")
+    kind, name, code, text = outcome
+    if kind == "ok":
+        return
+    if name == "StoreError":
+        raise StoreError(text)
+    if name == "KeyboardInterrupt":
+        raise KeyboardInterrupt
+    if code is not None or name == "OSError":
+        raise OSError(code, text) if code is not None else OSError(text)
+    raise RuntimeError(f"writing the file failed ({name or kind}): {text}")
+
+
+def _child_main(send, function, args, kwargs) -> None:
+    try:
+        function(*args, **kwargs)
+        send.send(("ok", None, None, ""))
+    except BaseException as err:  # noqa: BLE001 - everything goes back to the parent
+        send.send(("error", type(err).__name__, getattr(err, "errno", None), str(err)))
+    finally:
+        send.close()
+        os._exit(0)
+
+
+def _write_file(tmp, parts, indices, *, references, fs, config_yaml, fingerprint,
+                unit_family) -> None:
     first = parts.read(indices[0]) if indices else None
     n = len(indices)
     n_samples = first["signal"].shape[-1] if first else 0
@@ -297,8 +380,6 @@ def assemble(parts: PartStore, indices, *, fs: float, config_yaml: str,
         f.create_dataset("failed/index", data=np.array(sorted(failed), dtype=np.int64))
         f.create_dataset("failed/reason", data=[failed[i] for i in sorted(failed)],
                          dtype=h5py.string_dtype())
-    os.replace(tmp, out)
-    return out
 
 
 def schema_version(path, f: h5py.File) -> str:
@@ -385,11 +466,17 @@ def load_arrays(path, rows=None, *, references: bool = False) -> dict:
 
     Raises
     ------
-    StoreError
-        For an unreadable schema version, or ``references`` asked of a file without.
+    datasets.file_check.DatasetFileError
+        A StoreError naming the file and what is wrong, before anything is read: not a
+        dataset file, cut short, a field missing or of the wrong shape or dtype,
+        non-finite samples, an unreadable schema version, or ``references`` asked of
+        a file without them.
     """
     import sim
 
+    from .file_check import check_dataset_file  # it imports this module
+
+    check_dataset_file(path, references=references)
     with h5py.File(path, "r") as f:
         version = schema_version(path, f)
         n = f["signals"].shape[0]

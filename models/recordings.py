@@ -158,8 +158,14 @@ def _metadata(flat: dict, variable: str):
 
 def _vector(path, value, variable) -> np.ndarray:
     x = np.asarray(value, dtype=float).ravel()
-    if not np.all(np.isfinite(x)):
-        raise InputError(f"{path}: {variable} holds non-finite values")
+    bad = ~np.isfinite(x)
+    if bad.any():
+        nan = int(np.isnan(x).sum())
+        counts = " and ".join(f"{k} {what}" for k, what in
+                              ((nan, "NaN"), (int(bad.sum()) - nan, "infinite")) if k)
+        raise InputError(f"{path}: {variable} holds {counts} samples of {x.size} (the first "
+                         f"at sample {int(np.argmax(bad))}); accepted finite samples: fill "
+                         "or cut out the gaps")
     return x
 
 
@@ -221,6 +227,10 @@ def _read_csv(path, variable) -> Recording:
     flat = {name: table[:, i] for i, name in enumerate(names)}
     fs = None
     time = next((n for n in names if n.lower() in ("t", "time", "time_s")), None)
+    signal = _pick(path, {k: v for k, v in flat.items() if k != time}, variable)
+    for name in filter(None, (time, signal)):  # genfromtxt reads text as NaN, silently
+        if np.isnan(flat[name]).any():
+            _refuse_text(path, names.index(name), name, skip=int(header))
     if time is not None:
         dt = np.diff(flat.pop(time))
         if dt.size and np.all(dt > 0) and np.ptp(dt) <= 1e-6 * dt.mean():
@@ -230,26 +240,51 @@ def _read_csv(path, variable) -> Recording:
     return rec
 
 
+def _refuse_text(path, column: int, name: str, skip: int) -> None:
+    """An InputError naming the first cell of a CSV column that holds no number, if any
+    (a NaN there is a sample, left to :func:`_vector`)."""
+    with open(path, encoding="utf-8") as fh:
+        for line_no, line in enumerate(fh, 1):
+            line = line.split("#", 1)[0]  # as genfromtxt: comments and blank lines skipped
+            if line_no <= skip or not line.strip():
+                continue
+            cells = line.split(",")
+            cell = cells[column].strip() if column < len(cells) else ""
+            if _scalar(cell) is None:
+                raise InputError(f"{path}: line {line_no}, column {name!r} holds "
+                                 f"{repr(cell) if cell else 'nothing'}, not a number; "
+                                 "accepted a number in every row of a signal or time column")
+
+
 def _read_hdf5(path, variable, row) -> Recording:
     import h5py
 
+    from datasets.file_check import DatasetFileError, check_open_file, open_dataset_file
     from sim.record import FORMAT
 
+    try:  # an empty, truncated or foreign file named as such
+        opened = open_dataset_file(path)
+    except DatasetFileError as exc:
+        raise InputError(str(exc)) from None
     try:
-        with h5py.File(path, "r") as f:
+        with opened as f:
             kind = ("record" if f.attrs.get("format") == FORMAT else
-                    "dataset" if "schema_version" in f.attrs and "signals" in f else "plain")
+                    "dataset" if "schema_version" in f.attrs else "plain")
+            if kind == "dataset":  # whole, before a row is read; the row's samples below
+                check_open_file(path, f, scan_samples=False)
             n_rows = f["signals"].shape[0] if kind == "dataset" else None
             plain = ({k: f[k][()] for k in f if isinstance(f[k], h5py.Dataset)}
                      if kind == "plain" else None)
             attrs = {k: f.attrs[k] for k in f.attrs} if kind == "plain" else None
+    except DatasetFileError as exc:
+        raise InputError(str(exc)) from None
     except Exception as exc:
         raise InputError(f"{path}: cannot be read as an HDF5 file ({exc})") from None
     if kind == "plain":
         rec = _read_mapping(path, {**plain, **attrs}, variable)
         return rec
     if kind == "dataset":
-        from datasets.store import load_arrays
+        from datasets.store import StoreError, load_arrays
 
         if row is None:
             if n_rows != 1:
@@ -261,8 +296,13 @@ def _read_hdf5(path, variable, row) -> Recording:
         if variable not in (None, "signals"):
             raise InputError(f"{path}: a dataset file holds the carrier IAS only "
                              f"('signals'), not {variable!r}")
-        data = load_arrays(path, rows=[row])
-        x = _vector(path, data["signals"][0], "signals")
+        try:
+            data = load_arrays(path, rows=[row])
+        except StoreError as exc:  # it checks the file (datasets.file_check) and names it
+            raise InputError(str(exc)) from None
+        except OSError as exc:  # a chunk that cannot be read
+            raise InputError(f"{path}: signals[{row}] cannot be read ({exc})") from None
+        x = _vector(path, data["signals"][0], f"signals[{row}]")
         return Recording(signal=x, fs=float(data["fs"]), shaft_hz=None, speed_source="",
                          quantity="ias", file=str(path), variable=f"signals[{row}]",
                          case=data["base_case"])
@@ -312,11 +352,16 @@ def read_recording(path, variable=None, row=None) -> Recording:
     Raises
     ------
     InputError
-        If the file does not exist or cannot be read, or holds no such signal.
+        If the file does not exist, is empty or cannot be read (a dataset file is
+        checked whole first, :func:`datasets.file_check.check_open_file`), holds no
+        such signal, or the signal holds NaN or infinite samples (or, in a CSV, text).
     """
     path = Path(path)
     if not path.is_file():
         raise InputError(f"{path}: no such file")
+    if path.stat().st_size == 0:
+        raise InputError(f"{path}: an empty file (0 bytes): never written, or its copy "
+                         "failed; copy it again")
     suffix = path.suffix.lower()
     if row is not None and suffix not in (".h5", ".hdf5", ".hdf"):
         raise InputError(f"{path}: --row applies to HDF5 records and datasets only")
