@@ -5,7 +5,10 @@ Public face (imported lazily, so that the classical diagnosers need no torch):
 - the face: :class:`Records`, :class:`Diagnosis` (:mod:`models.base`);
 - the diagnosers: :class:`CNNDiagnoser`, :class:`CNNEnsemble`,
   :class:`CoherenceDiagnoser` (the seed paper's method), :class:`EnvelopeDiagnoser`;
-- scoring: :func:`evaluate`;
+- scoring: :func:`evaluate`; calibration of the presence probabilities
+  (:mod:`models.calibration`): :func:`expected_calibration_error`,
+  :func:`reliability_diagram`, :func:`fit_temperature`, :func:`apply_temperature`,
+  :func:`calibration_report`;
 - recordings: :func:`read_recording`, :func:`diagnose_file` (``python -m models.diagnose``).
 """
 
@@ -15,7 +18,9 @@ _PUBLIC = {
     "Records": "base", "Diagnosis": "base", "CNNDiagnoser": "cnn_diagnoser",
     "CNNEnsemble": "cnn_ensemble", "CoherenceDiagnoser": "coherence",
     "EnvelopeDiagnoser": "envelope", "evaluate": "metrics", "read_recording": "recordings",
-    "diagnose_file": "diagnose",
+    "diagnose_file": "diagnose", "expected_calibration_error": "calibration",
+    "reliability_diagram": "calibration", "fit_temperature": "calibration",
+    "apply_temperature": "calibration", "calibration_report": "calibration",
 }
 __all__ = sorted(_PUBLIC)
 
