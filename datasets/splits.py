@@ -478,3 +478,44 @@ def split_records(path_or_paths, fractions=(0.7, 0.15, 0.15), seed: int = 0,
         rng = np.random.default_rng(np.random.SeedSequence(seed))
         return _split_by_unit(table, frac, rng, stratify)
     return _split_by_operating(table, frac, test_above_rpm, val_above_rpm)
+
+
+def refuse_shared_references(references, signals, rows=None) -> None:
+    """Refuse healthy references that are copies of records a method is tested on.
+
+    A benchmark's healthy reference must be the unit's own healthy run at the record's
+    condition with randomness of its own (schema 2's ``references``). On the ideal model
+    a healthy record and its reference are the same run: a method handed it would
+    subtract the test record from itself. Rows are compared bit for bit (a hash of each
+    row's bytes), so the check costs one pass over both arrays.
+
+    Parameters
+    ----------
+    references : array_like
+        (n_refs, n_samples) the references a method may use.
+    signals : array_like
+        (n, n_samples) the records it is tested on.
+    rows : array_like of int, optional
+        The record ids of ``signals``, for the message (their positions if None).
+
+    Raises
+    ------
+    ValueError
+        Naming the test records whose exact copy is among the references.
+    """
+    import hashlib
+
+    def digests(array):
+        array = np.ascontiguousarray(array)
+        return [hashlib.blake2b(row.tobytes(), digest_size=16).digest() for row in array]
+
+    held = set(digests(references))
+    shared = [k for k, d in enumerate(digests(signals)) if d in held]
+    if shared:
+        ids = np.arange(len(signals)) if rows is None else np.asarray(rows)
+        shown = ", ".join(str(int(ids[k])) for k in shared[:10])
+        raise ValueError(
+            f"{len(shared)} test record(s) ({shown}{', ...' if len(shared) > 10 else ''}) "
+            "are exact copies of a healthy reference a method may use: accepted references "
+            "with randomness of their own (schema-2 files made with dataset.reference and "
+            "random effects), never a test record")

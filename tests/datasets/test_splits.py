@@ -226,3 +226,19 @@ def test_records_without_a_unit_split_as_records(classes_file):
     assert_partition(splits, table.n_records)
     for name, f in zip(SPLITS, FRACTIONS, strict=True):
         assert abs(splits[name].size - f * table.n_records) <= 1, name
+
+
+def test_a_reference_equal_to_a_test_record_is_refused():
+    from datasets.splits import refuse_shared_references
+
+    rng = np.random.default_rng(0)
+    signals = rng.standard_normal((5, 64)).astype(np.float32)
+    references = rng.standard_normal((5, 64)).astype(np.float32)
+    refuse_shared_references(references, signals)  # independent: accepted
+    nudged = signals.copy()
+    nudged[3, 7] = np.nextafter(nudged[3, 7], np.float32(np.inf))
+    refuse_shared_references(nudged[[3]], signals[[3]])  # one ulp apart: another run
+    leaked = references.copy()
+    leaked[1] = signals[3]
+    with pytest.raises(ValueError, match=r"1 test record\(s\) \(103\) are exact copies"):
+        refuse_shared_references(leaked, signals, rows=np.arange(100, 105))
