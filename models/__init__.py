@@ -4,7 +4,8 @@ Public face (imported lazily, so that the classical diagnosers need no torch):
 
 - the face: :class:`Records`, :class:`Diagnosis` (:mod:`models.base`);
 - the diagnosers: :class:`CNNDiagnoser`, :class:`CNNEnsemble`,
-  :class:`CoherenceDiagnoser` (the seed paper's method), :class:`EnvelopeDiagnoser`;
+  :class:`CoherenceDiagnoser` (the seed paper's method), :class:`EnvelopeDiagnoser`,
+  :class:`TreeDiagnoser` (gradient-boosted trees on the fault families' line levels);
 - scoring: :func:`evaluate`; calibration of the presence probabilities
   (:mod:`models.calibration`): :func:`expected_calibration_error`,
   :func:`reliability_diagram`, :func:`fit_temperature`, :func:`apply_temperature`,
@@ -17,7 +18,8 @@ from importlib import import_module
 _PUBLIC = {
     "Records": "base", "Diagnosis": "base", "CNNDiagnoser": "cnn_diagnoser",
     "CNNEnsemble": "cnn_ensemble", "CoherenceDiagnoser": "coherence",
-    "EnvelopeDiagnoser": "envelope", "evaluate": "metrics", "read_recording": "recordings",
+    "EnvelopeDiagnoser": "envelope", "TreeDiagnoser": "trees", "evaluate": "metrics",
+    "read_recording": "recordings",
     "diagnose_file": "diagnose", "expected_calibration_error": "calibration",
     "reliability_diagram": "calibration", "fit_temperature": "calibration",
     "apply_temperature": "calibration", "calibration_report": "calibration",

@@ -30,11 +30,16 @@ class Records:
     operating : ndarray or None
         (n, 2) input speed [rpm] and load torque [N m] of each record, where
         known (the coherence baseline needs it).
+    references : ndarray or None
+        (n, n_samples) healthy reference IAS [rad/s] of each record (its unit, its
+        condition), where known: schema-2 files store one per record
+        (``datasets.store.load_arrays(path, rows, references=True)``).
     """
 
     signals: np.ndarray
     fs: float
     operating: np.ndarray | None = None
+    references: np.ndarray | None = None
 
     def __post_init__(self) -> None:
         signals = np.asarray(self.signals, dtype=float)
@@ -52,22 +57,35 @@ class Records:
                 raise ValueError(f"operating has shape {op.shape}: accepted "
                                  f"({signals.shape[0]}, 2), [rpm, N m] per record")
             object.__setattr__(self, "operating", op)
+        if self.references is not None:
+            ref = np.asarray(self.references, dtype=float)
+            if ref.shape != signals.shape:
+                raise ValueError(f"references has shape {ref.shape}: accepted {signals.shape} "
+                                 "like signals, one healthy reference per record")
+            if not np.all(np.isfinite(ref)):
+                raise ValueError("references holds non-finite values")
+            object.__setattr__(self, "references", ref)
 
     def __len__(self) -> int:
         return self.signals.shape[0]
 
     def subset(self, rows) -> Records:
-        """The records of ``rows`` (indices or a boolean mask), operating conditions kept."""
+        """The records of ``rows`` (indices or a boolean mask), operating conditions and
+        references kept."""
         rows = np.asarray(rows)
         return Records(self.signals[rows], self.fs,
-                       None if self.operating is None else self.operating[rows])
+                       None if self.operating is None else self.operating[rows],
+                       None if self.references is None else self.references[rows])
 
     @classmethod
     def from_arrays(cls, arrays: dict, rows=None) -> Records:
-        """From :func:`datasets.store.load_arrays` output (optionally a subset of rows)."""
+        """From :func:`datasets.store.load_arrays` output (optionally a subset of rows);
+        the references too where the arrays hold them (``references=True``)."""
         sel = slice(None) if rows is None else np.asarray(rows)
+        references = arrays.get("references")
         return cls(signals=arrays["signals"][sel], fs=arrays["fs"],
-                   operating=arrays["operating"][sel])
+                   operating=arrays["operating"][sel],
+                   references=None if references is None else references[sel])
 
 
 @dataclass(frozen=True)

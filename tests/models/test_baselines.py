@@ -1,8 +1,11 @@
 """Coherence and envelope baselines: the coherence arithmetic, and better than chance."""
 
+from dataclasses import replace
+
 import numpy as np
 import pytest
 
+import sim
 from datasets.store import load_arrays
 from models.base import Records, best_threshold
 from models.coherence import CoherenceDiagnoser
@@ -90,3 +93,51 @@ def test_the_f1_and_the_accuracy_best_thresholds():
         best_threshold(scores, truth, "auroc")
     with pytest.raises(ValueError, match="threshold criterion 'auroc'"):
         EnvelopeDiagnoser(None, threshold="auroc")
+
+
+def test_the_signatures_span_the_waviness_orders_the_ball_s_even_ones():
+    from models.coherence import DATASET_ORDERS, signature_faults
+
+    kinds = [kind for kind, _ in signature_faults()]
+    assert kinds == list(sim.FAULT_KINDS)  # the seed paper's: one signature a kind
+    spanned = signature_faults(DATASET_ORDERS)
+    orders = {k: [spec["order"] for kind, spec in spanned if kind == k]
+              for k in ("distributed_inner", "distributed_outer", "distributed_ball")}
+    assert orders == {"distributed_inner": list(range(6, 13)),
+                      "distributed_outer": list(range(6, 13)),
+                      "distributed_ball": [6, 8, 10, 12]}
+    assert len(spanned) == 7 + 7 + 4 + 3
+    with pytest.raises(ValueError, match="distributed_ball needs an even order"):
+        CoherenceDiagnoser(sim.Case(), orders=[7, 9])
+
+
+@pytest.fixture(scope="module")
+def short_case():
+    case = sim.Case()
+    return replace(case, signal=replace(case.signal, duration=0.8, settle_time=0.3))
+
+
+def test_a_signature_of_the_record_s_own_order_is_found(short_case):
+    record = sim.simulate(short_case.with_faults(
+        sim.Fault("distributed_inner", order=11, amplitude=2e-6))).carrier_ias
+    records = Records(record[None], short_case.signal.fs,
+                      np.array([[short_case.operating.input_speed_rpm,
+                                 short_case.operating.load_torque]]))
+    k = sim.FAULT_KINDS.index("distributed_inner")
+    alone = CoherenceDiagnoser(short_case, nperseg=256).coherences(records)[0]
+    spanned = CoherenceDiagnoser(short_case, nperseg=256, orders=range(6, 13))
+    gamma = spanned.coherences(records)[0]
+    # measured: 1.000 against order 11's signature (the same fault, noise-free), 0.366
+    # against order 8's alone, below the 0.441 and 0.404 of orders 7 and 9
+    assert gamma[k] > 0.99 and alone[k] < 0.5
+    assert gamma.argmax() == k
+
+    # Against its own healthy reference equal to the model's, nothing changes; without
+    # references the option is refused.
+    healthy, _ = spanned.references(*records.operating[0])
+    own = CoherenceDiagnoser(short_case, nperseg=256, references=spanned.references,
+                             record_references=True)
+    with_refs = Records(records.signals, records.fs, records.operating, healthy[None])
+    np.testing.assert_allclose(own.coherences(with_refs)[0], gamma, rtol=0, atol=1e-12)
+    with pytest.raises(ValueError, match="Records.references is None"):
+        own.coherences(records)

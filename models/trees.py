@@ -1,0 +1,422 @@
+"""The strong classical baseline: gradient-boosted trees on the fault families' line levels.
+
+The question a reviewer asks first of a CNN is whether trees on good features
+do as well. Each record is described by the levels [dB over the local
+background] of each planet-bearing component's family (inner race, outer race,
+balls): the first harmonics and their strongest modulation sideband in the
+envelope spectrum and the power spectrum of the IAS fluctuation, and in its
+order spectrum (angular resampling on the carrier's angle, so that a line stays
+on its order when the speed wanders); the excess line power of each family; the
+kurtosis and crest factor of the fluctuation. With the healthy reference of each
+record (a schema-2 file stores one: the same unit at the same condition,
+healthy), the same features of the reference are subtracted from the record's
+(record minus reference, in dB), so that what differs between gearboxes cancels
+and what the faults add remains; both the record's features and these changes
+are fed to the trees.
+
+Each fault kind gets a scikit-learn ``HistGradientBoostingClassifier`` on the
+whole feature vector (a kind of one part is told from the other part's kinds by
+the other families' lines too) with balanced class weights, and a presence
+threshold (:func:`models.base.best_threshold`) set on out-of-fold scores of the
+training split: boosted trees fit their own training records almost perfectly,
+so a threshold set on those scores would be set on no information at all.
+Contributions: a ``HistGradientBoostingRegressor`` per kind, trained on the
+records of the training split that hold that kind among others, predicts the
+kind's contribution label; the predictions of the kinds judged present are then
+normalized to sum to 1 (:func:`models.base.normalize_contributions`). Records
+with one kind need no estimate (its share is 1), so they are left out of the
+regressors' training. :meth:`TreeDiagnoser.tune` picks the hyperparameters by
+the exact match of the compound type on a validation split.
+"""
+
+from __future__ import annotations
+
+import itertools
+import math
+
+import numpy as np
+from sklearn.base import BaseEstimator, TransformerMixin
+
+import sim
+from sim import FAULT_KINDS, PARTS, analysis
+
+from .base import (
+    Diagnosis,
+    Records,
+    best_threshold,
+    check_criterion,
+    check_labels,
+    normalize_contributions,
+)
+from .envelope import family_features
+
+POWER_FLOOR = 1e-20
+"""Floor of a family's excess power before it is taken to dB [(rad/s)^2]: far below any
+line an IAS record resolves, so that a family with no line above its background gives a
+finite feature (-200 dB) rather than -inf."""
+
+TUNABLE = ("max_iter", "learning_rate", "max_leaf_nodes", "min_samples_leaf",
+           "l2_regularization")
+"""The hyperparameters :meth:`TreeDiagnoser.tune` may search."""
+
+DEFAULT_GRID = {"max_iter": (100, 300), "learning_rate": (0.03, 0.1),
+                "max_leaf_nodes": (7, 31)}
+""":meth:`TreeDiagnoser.tune`'s default grid: 8 candidates, from the smallest model up."""
+
+
+def family_orders(case: sim.Case) -> dict[str, tuple[float, float]]:
+    """Each component's fundamental and sideband spacing in carrier orders.
+
+    The Appendix A frequencies divided by the carrier's rotation frequency. Every
+    one of them is proportional to the input speed (rigid kinematics), so the
+    orders do not depend on the operating point; they are computed at 1000 rpm.
+
+    Returns
+    -------
+    dict
+        part (``sim.PARTS``) -> (fundamental, modulation) [events per carrier
+        revolution].
+    """
+    freqs = sim.characteristic_frequencies(case.gearbox, case.bearing,
+                                           sim.Operating(input_speed_rpm=1000.0))
+    return {part: (freqs.for_fault(f"localized_{part}") / freqs.carrier,
+                   freqs.modulation(f"localized_{part}") / freqs.carrier) for part in PARTS}
+
+
+def samples_per_rev(case: sim.Case, harmonics: int) -> int:
+    """Angle samples per carrier revolution for the order spectrum.
+
+    The smallest power of 2 that puts the order Nyquist at twice the highest line
+    read (harmonic plus sideband): the resampling's anti-alias filter
+    (:data:`sim.analysis.ANTI_ALIAS_FRACTION` of that Nyquist) then leaves every
+    line read untouched, and removes the gear mesh (tens of orders higher), the
+    IAS's strongest line, before it can fold onto them.
+    """
+    top = max(harmonics * f0 + fm for f0, fm in family_orders(case).values())
+    return 2 ** math.ceil(math.log2(4 * top))
+
+
+def _family_levels(f, p, f0: float, fm: float, harmonics: int):
+    """Levels [dB over the local background] of a family's lines and sidebands in
+    one spectrum, and its excess line power; harmonics beyond the spectrum stay 0 dB."""
+    levels = np.zeros((harmonics, 2))
+    excess = 0.0
+    for h in range(1, harmonics + 1):
+        centre = h * f0
+        if centre + fm >= f[-1]:
+            continue
+        bg = analysis.background_level(f, p, centre, 0.5 * f0) + 1e-300
+        line = analysis.line_level(f, p, centre)[0]
+        side = max(analysis.line_level(f, p, centre + fm)[0],
+                   analysis.line_level(f, p, abs(centre - fm))[0]) if fm else line
+        levels[h - 1] = 10 * np.log10([line / bg, side / bg])
+        excess += max(line - bg, 0.0)
+    return levels, excess
+
+
+def order_features(records: Records, case: sim.Case, harmonics: int = 5) -> dict:
+    """Family levels in the order spectrum of each record's IAS fluctuation.
+
+    Each record is resampled on the carrier angle its own IAS integrates to
+    (:func:`sim.analysis.order_spectrum`, :func:`samples_per_rev` samples per
+    revolution) and read at each component's orders (:func:`family_orders`).
+
+    Returns
+    -------
+    dict
+        ``levels``: (n, 3 components, harmonics, 2) dB over the local background
+        (line, strongest sideband); ``excess``: (n, 3) excess line power of each
+        family [(rad/s)^2 per line].
+    """
+    orders = family_orders(case)
+    spr = samples_per_rev(case, harmonics)
+    levels = np.zeros((len(records), len(PARTS), harmonics, 2))
+    excess = np.zeros((len(records), len(PARTS)))
+    for i, x in enumerate(records.signals):
+        # The records differ in length in revolutions (speed), so one at a time.
+        o, p = analysis.order_spectrum(x, x, records.fs, spr)
+        for c, part in enumerate(PARTS):
+            levels[i, c], excess[i, c] = _family_levels(o, p, *orders[part], harmonics)
+    return {"levels": levels, "excess": excess}
+
+
+def record_features(records: Records, case: sim.Case, harmonics: int = 5):
+    """The trees' features of each record, alone (no reference).
+
+    Per component (inner, outer, ball) and harmonic: the line and its strongest
+    sideband in the envelope spectrum, the power spectrum and the order spectrum
+    [dB over the local background] (``3 * 5 * harmonics``: an inner-race family
+    has no sidebands, so only its line); per component and spectrum, the family's
+    excess line power [dB re 1 (rad/s)^2] (9); the kurtosis [-] and the crest
+    factor [dB] of the fluctuation (2). With the default 5 harmonics, 86 features.
+
+    Returns
+    -------
+    X : ndarray
+        (n, n_features) float.
+    names : list of str
+        What each column is.
+    """
+    fam = family_features(records, case, harmonics)
+    order = order_features(records, case, harmonics)
+    # levels as (n, component, spectrum, harmonic, line/sideband), the order spectrum third
+    levels = np.concatenate([fam["levels"], order["levels"][:, :, None]], axis=2)
+    excess = np.concatenate([fam["excess"].transpose(0, 2, 1), order["excess"][:, :, None]],
+                            axis=2)  # (n, component, spectrum)
+    spectra = ("envelope", "spectrum", "order")
+    modulated = {part: fm > 0 for part, (_, fm) in family_orders(case).items()}
+    cols, names = [], []
+    for c, s, h, j in itertools.product(range(len(PARTS)), range(len(spectra)),
+                                        range(harmonics), range(2)):
+        if j == 1 and not modulated[PARTS[c]]:
+            continue  # no sidebands (the inner race): the "sideband" is the line again
+        cols.append(levels[:, c, s, h, j])
+        names.append(f"{spectra[s]} {PARTS[c]} h{h + 1} {('line', 'sideband')[j]} [dB]")
+    for c, s in itertools.product(range(len(PARTS)), range(len(spectra))):
+        cols.append(10 * np.log10(excess[:, c, s] + POWER_FLOOR))
+        names.append(f"{spectra[s]} {PARTS[c]} excess power [dB]")
+    cols += [fam["impulsive"][:, 0], 20 * np.log10(fam["impulsive"][:, 1])]
+    names += ["kurtosis [-]", "crest factor [dB]"]
+    return np.column_stack(cols), names
+
+
+class QuantileBins(TransformerMixin, BaseEstimator):
+    """Each feature replaced by the index of its quantile bin on the training records.
+
+    What ``HistGradientBoosting*`` does itself before growing trees, done here
+    without sample weights: given weights (and balanced class weights are
+    weights), scikit-learn (1.9) finds each bin edge with its own call of a
+    weighted percentile, some 40 000 calls for 170 features, about 6 s of a 6.5 s
+    fit of 700 records (measured on a busy 2-core machine); with these
+    unweighted bins a fit takes 0.35 s. A tree reads only the order of a
+    feature's values, so nothing but the placement of the edges changes.
+
+    Parameters
+    ----------
+    max_bins : int
+        At most this many bins per feature (HistGradientBoosting's own default).
+    """
+
+    def __init__(self, max_bins: int = 255):
+        self.max_bins = max_bins
+
+    def fit(self, x: np.ndarray, y=None) -> QuantileBins:
+        q = np.linspace(0.0, 1.0, self.max_bins + 1)[1:-1]
+        self.edges_ = [np.unique(np.quantile(col, q)) for col in np.asarray(x, float).T]
+        return self
+
+    def transform(self, x: np.ndarray) -> np.ndarray:
+        # bin i holds edges[i - 1] < value <= edges[i], as scikit-learn's binning
+        return np.column_stack([np.searchsorted(e, col, side="left") for e, col
+                                in zip(self.edges_, np.asarray(x, float).T, strict=True)]
+                               ).astype(float)
+
+
+class TreeDiagnoser:
+    """Gradient-boosted trees on the fault families' line levels (module docstring).
+
+    Parameters
+    ----------
+    case : sim.Case
+        Gearbox and bearing of the records (its operating point is not used).
+    harmonics : int
+        Harmonics of each family read, in every spectrum.
+    max_iter, learning_rate, max_leaf_nodes, min_samples_leaf, l2_regularization
+        Those of every ``HistGradientBoostingClassifier`` and
+        ``HistGradientBoostingRegressor`` (no early stopping: the number of trees
+        is ``max_iter``, whatever the size of the split; :meth:`tune` picks it).
+    threshold : {"f1", "accuracy"}
+        What each kind's threshold maximises on the out-of-fold scores of the
+        training split (:func:`models.base.best_threshold`).
+    reference : bool
+        Add the changes of every feature from the record's healthy reference
+        (``records.references``, required then); False: the record alone.
+    folds : int
+        Folds of the out-of-fold scores the thresholds are set on (fewer where a
+        kind has fewer records of one class; with a single one, the training
+        fit's own scores).
+    random_state : int
+        Seed of the trees and of the folds: the same seed, the same diagnosis.
+    threads : int or None
+        OpenMP threads of the trees (threadpoolctl). 1 by default: on splits of
+        a few thousand records one thread is fast, and on a busy machine more
+        threads than free cores slow a fit tenfold or more (measured, fitting 32
+        records on a busy 2-core machine: 2 s on one thread, 20 to 170 s on
+        every core); None: OpenMP's default, every core.
+    """
+
+    def __init__(self, case: sim.Case, harmonics: int = 5, max_iter: int = 200,
+                 learning_rate: float = 0.05, max_leaf_nodes: int = 15,
+                 min_samples_leaf: int = 10, l2_regularization: float = 0.0,
+                 threshold: str = "f1", reference: bool = True, folds: int = 4,
+                 random_state: int = 0, threads: int | None = 1):
+        check_criterion(threshold)
+        self.case = case
+        self.harmonics = harmonics
+        self.max_iter = max_iter
+        self.learning_rate = learning_rate
+        self.max_leaf_nodes = max_leaf_nodes
+        self.min_samples_leaf = min_samples_leaf
+        self.l2_regularization = l2_regularization
+        self.threshold = threshold
+        self.reference = reference
+        self.folds = folds
+        self.random_state = random_state
+        self.threads = threads
+
+    def features(self, records: Records) -> np.ndarray:
+        """The feature matrix of records: :func:`record_features`, and with ``reference``
+        the record's minus its reference's (the columns of ``feature_names_``).
+
+        Raises
+        ------
+        ValueError
+            ``reference=True`` and records without references.
+        """
+        if self.reference and records.references is None:
+            raise ValueError(
+                "TreeDiagnoser(reference=True) needs records.references, each record's "
+                "healthy reference IAS [rad/s]: Records(..., references=...), or "
+                "Records.from_arrays of datasets.store.load_arrays(path, rows, "
+                "references=True) on a file made with dataset.reference=true; or pass "
+                "reference=False to use the record alone")
+        x, names = record_features(records, self.case, self.harmonics)
+        if self.reference:
+            x_ref, _ = record_features(Records(records.references, records.fs), self.case,
+                                       self.harmonics)
+            # Every feature is in dB but the kurtosis: a plain difference is the change
+            # in dB (a ratio of powers) or in kurtosis.
+            x = np.hstack([x, x - x_ref])
+            names = names + [f"change of {name}" for name in names]
+        self.feature_names_ = names
+        return x
+
+    def _params(self) -> dict:
+        return {name: getattr(self, name) for name in TUNABLE}
+
+    def _fit_matrix(self, x: np.ndarray, kinds: np.ndarray, contributions: np.ndarray):
+        from threadpoolctl import threadpool_limits
+
+        with threadpool_limits(self.threads, user_api="openmp"):
+            return self._fit_trees(x, kinds, contributions)
+
+    def _fit_trees(self, x: np.ndarray, kinds: np.ndarray, contributions: np.ndarray):
+        from sklearn.base import clone
+        from sklearn.ensemble import HistGradientBoostingClassifier, HistGradientBoostingRegressor
+        from sklearn.model_selection import StratifiedKFold, cross_val_predict
+        from sklearn.pipeline import make_pipeline
+
+        if not (isinstance(self.folds, int) and self.folds >= 2):
+            raise ValueError(f"folds = {self.folds!r}: accepted an integer >= 2")
+        params = dict(self._params(), early_stopping=False, random_state=self.random_state)
+        self.classifiers_, self.regressors_ = [], []
+        self.thresholds_ = np.zeros(len(FAULT_KINDS))
+        labelled = contributions.sum(axis=1) > 0  # records with a contribution label
+        compound = kinds.sum(axis=1) >= 2
+        for k in range(len(FAULT_KINDS)):
+            truth = kinds[:, k]
+            if truth.all() or not truth.any():
+                self.classifiers_.append(float(truth.all()))  # a constant answer
+                self.thresholds_[k] = 0.5
+            else:
+                model = make_pipeline(QuantileBins(), HistGradientBoostingClassifier(
+                    class_weight="balanced", **params))
+                folds = min(self.folds, int(truth.sum()), int((~truth).sum()))
+                if folds >= 2:
+                    cv = StratifiedKFold(folds, shuffle=True, random_state=self.random_state)
+                    oof = cross_val_predict(clone(model), x, truth, cv=cv,
+                                            method="predict_proba")[:, 1]
+                model.fit(x, truth)
+                if folds < 2:  # a single record of one class: nothing to hold out
+                    oof = model.predict_proba(x)[:, 1]
+                self.classifiers_.append(model)
+                self.thresholds_[k] = best_threshold(oof, truth, self.threshold)
+            rows = truth & compound & labelled
+            if rows.sum() >= 2:
+                self.regressors_.append(HistGradientBoostingRegressor(**params).fit(
+                    x[rows], contributions[rows, k]))
+            else:  # no compound to learn a share from: equal shares of the kinds present
+                self.regressors_.append(None)
+        return self
+
+    def _predict_matrix(self, x: np.ndarray) -> Diagnosis:
+        from threadpoolctl import threadpool_limits
+
+        with threadpool_limits(self.threads, user_api="openmp"):
+            return self._predict_trees(x)
+
+    def _predict_trees(self, x: np.ndarray) -> Diagnosis:
+        n = x.shape[0]
+        scores = np.column_stack([
+            np.full(n, m) if isinstance(m, float) else m.predict_proba(x)[:, 1]
+            for m in self.classifiers_])
+        present = scores > self.thresholds_
+        weights = np.column_stack([np.ones(n) if r is None else r.predict(x)
+                                   for r in self.regressors_])
+        return Diagnosis(kinds=present, scores=scores,
+                         contributions=normalize_contributions(weights, present))
+
+    def fit(self, records: Records, labels: dict) -> TreeDiagnoser:
+        """Learn each kind's trees, threshold and contribution regressor on a training split.
+
+        Parameters
+        ----------
+        records : Records
+            The training records (with ``references`` where ``reference=True``).
+        labels : dict
+            ``kinds`` (n, 6) and optionally ``contributions`` (n, 6).
+        """
+        kinds, contributions = check_labels(records, labels)
+        return self._fit_matrix(self.features(records), kinds, contributions)
+
+    def predict(self, records: Records) -> Diagnosis:
+        """Kinds, scores in [0, 1] and contributions of records (:class:`Diagnosis`)."""
+        return self._predict_matrix(self.features(records))
+
+    def tune(self, records_train: Records, labels_train: dict, records_val: Records,
+             labels_val: dict, grid: dict | None = None) -> TreeDiagnoser:
+        """Pick the hyperparameters by the compound type's exact match on a validation split.
+
+        Every combination of ``grid`` is fitted on the training split (thresholds
+        on its out-of-fold scores, as :meth:`fit`) and scored on the validation
+        split: the share of records whose six kinds are all right. The first best
+        (the grid's order, smallest model first by default) is kept. The features
+        are computed once per split, so a candidate costs only its trees.
+
+        Parameters
+        ----------
+        grid : dict, optional
+            Hyperparameter (of :data:`TUNABLE`) -> values; the others stay as
+            constructed. Default :data:`DEFAULT_GRID`.
+
+        Returns
+        -------
+        TreeDiagnoser
+            self, with the chosen hyperparameters set, ``best_params_``,
+            ``tuning_`` (each candidate's ``params`` and ``exact_match``), fitted
+            on ``records_train``: refit on training and validation together with
+            :meth:`fit` to use both.
+        """
+        grid = DEFAULT_GRID if grid is None else grid
+        unknown = sorted(set(grid) - set(TUNABLE))
+        if unknown or not grid or not all(len(v) for v in grid.values()):
+            raise ValueError(f"grid {grid!r}: accepted a dict of non-empty value lists, "
+                             f"keys among {TUNABLE}" + (f" (not {unknown})" if unknown else ""))
+        kinds, contributions = check_labels(records_train, labels_train)
+        truth, _ = check_labels(records_val, labels_val)
+        x_train, x_val = self.features(records_train), self.features(records_val)
+        self.tuning_ = []
+        for values in itertools.product(*grid.values()):
+            params = dict(zip(grid, values, strict=True))
+            for name, value in params.items():
+                setattr(self, name, value)
+            kinds_val = self._fit_matrix(x_train, kinds, contributions)._predict_matrix(
+                x_val).kinds
+            self.tuning_.append({"params": params,
+                                 "exact_match": float(np.mean(np.all(kinds_val == truth,
+                                                                     axis=1)))})
+        best = max(self.tuning_, key=lambda t: t["exact_match"])  # the first of the best
+        self.best_params_ = dict(best["params"])
+        for name, value in self.best_params_.items():
+            setattr(self, name, value)
+        return self._fit_matrix(x_train, kinds, contributions)
