@@ -61,19 +61,40 @@ BASELINES_FIT = ("matched", "clean")
 """What the baselines fit on (``--baselines-fit``): noise at each scored SNR, or clean."""
 
 
+NOISE_ON_BENCHMARK = (*NOISE_ON, "reference")
+"""What the SNR is set on (``--noise-on``): each record's own fluctuation power, the
+healthy gearbox's at its condition (:class:`datasets.noise_floor.NoiseFloor`), or its
+own healthy reference's (schema-2 files with references: a sensor's floor at its unit
+and condition)."""
+
+
+def fluctuation_power(signals) -> np.ndarray:
+    """Each row's fluctuation power, mean((x - mean x)^2) [(rad/s)^2]: what
+    :func:`datasets.features.add_noise` sets the SNR on by default."""
+    x = np.asarray(signals, dtype=float)
+    return np.mean((x - x.mean(axis=-1, keepdims=True)) ** 2, axis=-1)
+
+
 def noisy(records: Records, snr_db: float, seed: int, ids, powers=None) -> Records:
     """The records with noise at an SNR; record id i always gets the same noise.
 
     ``powers``: (n,) what the SNR is set on for each record [(rad/s)^2]
-    (:class:`datasets.noise_floor.NoiseFloor`); None: each record's own
-    fluctuation power.
+    (:class:`datasets.noise_floor.NoiseFloor`, or the references'); None: each record's
+    own fluctuation power. A record's healthy reference, where the records carry one,
+    gets noise of the same power from a stream of its own: it is measured by the same
+    sensor.
     """
     if math.isinf(snr_db):
         return records
-    powers = [None] * len(ids) if powers is None else powers
+    powers = fluctuation_power(records.signals) if powers is None else np.asarray(powers)
     signals = np.stack([add_noise(x, snr_db, np.random.default_rng([seed, int(i)]), power)
                         for x, i, power in zip(records.signals, ids, powers, strict=True)])
-    return Records(signals, records.fs, records.operating)
+    references = None
+    if records.references is not None:
+        references = np.stack([
+            add_noise(x, snr_db, np.random.default_rng([seed, int(i), 1]), power)
+            for x, i, power in zip(records.references, ids, powers, strict=True)])
+    return Records(signals, records.fs, records.operating, references)
 
 
 def checkpoint_splits(checkpoint, data_path, by: str = "record") -> dict:
@@ -134,11 +155,16 @@ def loaded_cnn(checkpoint, args):
     return cnn
 
 
-def methods(case, args, checkpoints=()):
+def methods(case, args, checkpoints=(), references: bool = False, orders=None):
+    """The diagnosers of ``--methods``. ``references``: the records carry their healthy
+    references (the trees read their change against it, the coherence baseline each
+    record against its own); ``orders``: the waviness orders the dataset draws, which the
+    coherence baseline's signatures span (None: the seed paper's order 8 alone)."""
     from models.cnn_diagnoser import CNNDiagnoser
     from models.cnn_ensemble import CNNEnsemble
     from models.coherence import CoherenceDiagnoser
     from models.envelope import EnvelopeDiagnoser
+    from models.trees import TreeDiagnoser
 
     if len(checkpoints) > 1:
         cnn = CNNEnsemble([loaded_cnn(c, args) for c in checkpoints])
@@ -147,11 +173,29 @@ def methods(case, args, checkpoints=()):
     else:
         cnn = CNNDiagnoser(window=args.window, hop=args.window // 2, epochs=args.epochs,
                            seed=args.seed)
-    every = {"cnn": cnn,
-             "coherence": CoherenceDiagnoser(case, nperseg=args.nperseg,
-                                             threshold=args.threshold),
-             "envelope": EnvelopeDiagnoser(case, threshold=args.threshold)}
-    return {name: every[name] for name in args.methods}
+    build = {"cnn": lambda: cnn,
+             "coherence": lambda: CoherenceDiagnoser(
+                 case, nperseg=args.nperseg, threshold=args.threshold, orders=orders,
+                 record_references=references),
+             "envelope": lambda: EnvelopeDiagnoser(case, threshold=args.threshold),
+             "trees": lambda: TreeDiagnoser(case, threshold=args.threshold,
+                                            reference=references, random_state=args.seed)}
+    return {name: build[name]() for name in args.methods}
+
+
+def drawn_orders(path) -> list[int] | None:
+    """The waviness orders a schema-2 file's records draw (its stored
+    ``dataset.severity.waviness_order``, both ends in); None for an older file, whose
+    benchmark of record used the seed paper's one signature a kind."""
+    import h5py
+    from omegaconf import OmegaConf
+
+    with h5py.File(path, "r") as f:
+        if f.attrs.get("schema_version") != "2.0":
+            return None
+        config = OmegaConf.create(f.attrs["config"])
+    low, high = config.dataset.severity.waviness_order
+    return list(range(int(low), int(high) + 1))
 
 
 def run_split(data, train, test, args, snrs, label, checkpoints=(), val=None, powers=None):
@@ -171,7 +215,9 @@ def run_split(data, train, test, args, snrs, label, checkpoints=(), val=None, po
     tune_on = val if checkpoints and args.cnn_tune_snr is not None else None
     tuned_on = ("fit" if not checkpoints else "train.py (validation crops)" if tune_on is None
                 else f"validation at {args.cnn_tune_snr} dB, read as scored")
-    for name, method in methods(data["base_case"], args, checkpoints).items():
+    chosen = methods(data["base_case"], args, checkpoints, "references" in data,
+                     data.get("orders"))
+    for name, method in chosen.items():
         matched = name != "cnn" and args.baselines_fit == "matched"
         if name == "cnn" and checkpoints:
             if tune_on is not None:  # the validation split, noise of another stream than test's
@@ -193,6 +239,11 @@ def run_split(data, train, test, args, snrs, label, checkpoints=(), val=None, po
             diagnosis = method.predict(records)
             seconds = (time.perf_counter() - start) / max(len(test), 1)
             scores = evaluate(diagnosis, data["kinds"][test], data["contributions"][test])
+            calibration = None
+            if name == "cnn" and checkpoints and val is not None and len(val) \
+                    and not args.on_validation:
+                calibration = calibrated(method, data, val, test, diagnosis, snr, args,
+                                         power(val), label)
             rows.append({"split": label, "method": name, "snr_db": snr,
                          "noise_on": args.noise_on,
                          "fit_snr_db": (None if name == "cnn" and checkpoints
@@ -209,11 +260,38 @@ def run_split(data, train, test, args, snrs, label, checkpoints=(), val=None, po
                                         if name == "cnn" else None),
                          "thresholds_tuned_on": tuned_on if name == "cnn" else None,
                          "cnn_networks": max(len(checkpoints), 1) if name == "cnn" else None,
+                         "calibration": calibration,
                          "per_kind": scores["per_kind"]})
             print(f"  {label:9s} {name:9s} SNR {snr:>5}: exact {scores['exact_match']:.3f} "
                   f"macro-F1 {scores['macro_f1']:.3f} MAE {scores['contribution_mae']:.3f} "
                   f"{seconds * 1e3:.1f} ms/record", flush=True)
     return rows
+
+
+def calibrated(method, data, val, test, diagnosis, snr, args, val_powers, label) -> dict:
+    """The CNN's presence probabilities' calibration at one SNR: a temperature fitted on
+    its run's validation records (noise of their own stream, read as scored), the expected
+    calibration error and Brier score on the test records before and after
+    (:func:`models.calibration.calibration_report`), and a reliability diagram beside the
+    results (``--out``). The thresholded kinds are left as they were: a temperature is
+    monotone, so it changes no ranking."""
+    from models.calibration import apply_temperature, calibration_report, reliability_diagram
+
+    records = noisy(Records.from_arrays(data, val), snr, args.seed + 2, val, val_powers)
+    report = calibration_report(method.predict(records).scores, data["kinds"][val],
+                                diagnosis.scores, data["kinds"][test])
+    out = getattr(args, "out", None)
+    if out is not None:
+        level = "clean" if math.isinf(snr) else f"{snr:g} dB"
+        reliability_diagram(diagnosis.scores, data["kinds"][test],
+                            Path(out) / f"reliability_{label}_{level.replace(' ', '')}.png",
+                            title=f"CNN, {label} split, {level}",
+                            after=apply_temperature(diagnosis.scores, report["temperature"]),
+                            temperature=report["temperature"])
+    print(f"  {label:9s} cnn       SNR {snr:>5}: ECE {report['ece']['before']:.3f} -> "
+          f"{report['ece']['after']:.3f} at T = {report['temperature']:.3g} (fitted on "
+          f"{len(val)} validation records)", flush=True)
+    return report
 
 
 def threshold_criterion(name, checkpoints, tune_on, args) -> str:
@@ -294,7 +372,7 @@ def figure(rows, path: Path) -> None:
     fig, ax = plt.subplots(figsize=(6.5, 4))
     for name in sorted({r["method"] for r in rows}):
         pts = [(r["snr_db"], r["exact_match"]) for r in rows
-               if r["method"] == name and r["split"] == "record"]
+               if r["method"] == name and r["split"] != "operating"]
         finite = sorted((s, a) for s, a in pts if not math.isinf(s))
         clean = [a for s, a in pts if math.isinf(s)]
         line, = ax.plot([s for s, _ in finite], [a for _, a in finite], "o-", label=name)
@@ -336,8 +414,12 @@ def main(argv=None) -> int:
                              "validation split read as the benchmark reads it (--cnn-whole, "
                              "--cnn-hop), with noise at this SNR [dB] (inf: clean); default: "
                              "the thresholds train.py tuned on its validation crops")
-    parser.add_argument("--methods", nargs="+", choices=("cnn", "coherence", "envelope"),
-                        default=["cnn", "coherence", "envelope"])
+    parser.add_argument("--methods", nargs="+",
+                        choices=("cnn", "coherence", "envelope", "trees"),
+                        default=["cnn", "coherence", "envelope"],
+                        help="the diagnosers; trees: gradient-boosted trees on the families' "
+                             "line levels (models.trees), with each record's healthy "
+                             "reference where the file holds references")
     parser.add_argument("--on-validation", action="store_true",
                         help="score on the checkpoints' runs' validation splits instead of "
                              "their test splits (fitting the baselines on the training "
@@ -348,10 +430,11 @@ def main(argv=None) -> int:
                         help="the contribution label fitted and scored: each fault's energy "
                              "share (schema 2's) or the seed paper's coherence share (schema "
                              "1's, the figures of record's)")
-    parser.add_argument("--noise-on", choices=NOISE_ON, default="record",
+    parser.add_argument("--noise-on", choices=NOISE_ON_BENCHMARK, default="record",
                         help="what each SNR is set on: each record's own IAS fluctuation "
-                             "power (default), or the healthy gearbox's at the record's "
-                             "condition, simulated from the file's config (a sensor's floor)")
+                             "power (default), the healthy gearbox's at the record's "
+                             "condition, simulated from the file's config, or the record's "
+                             "own healthy reference's (schema 2; both a sensor's floor)")
     parser.add_argument("--baselines-fit", choices=BASELINES_FIT, default="matched",
                         help="what the coherence and envelope baselines learn their "
                              "thresholds (and the envelope its logistic models) on: the fit "
@@ -376,6 +459,10 @@ def main(argv=None) -> int:
     parser.add_argument("--nperseg", type=int, default=1024)
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--no-operating-split", action="store_true")
+    parser.add_argument("--split-by", choices=("record", "unit"), default="record",
+                        help="the first split: by record, or by unit (each unit's records "
+                             "on one side: schema-2 files; a --cnn-checkpoint's run must "
+                             "have split the same way)")
     args = parser.parse_args(argv)
     if len(args.data) != 1:
         parser.error("--data: one file (concatenate datasets by generating them together)")
@@ -399,10 +486,10 @@ def main(argv=None) -> int:
     checkpoints += args.cnn_ensemble_with
     try:  # every check before any work
         split, by_op = (checkpoint_splits(ckpt, args.data[0], by) if ckpt else None
-                        for ckpt, by in ((args.cnn_checkpoint, "record"),
+                        for ckpt, by in ((args.cnn_checkpoint, args.split_by),
                                          (args.cnn_operating_checkpoint, "operating")))
         for ckpt in args.cnn_ensemble_with:
-            other = checkpoint_splits(ckpt, args.data[0])
+            other = checkpoint_splits(ckpt, args.data[0], args.split_by)
             if any(not np.array_equal(other[k], split[k]) for k in split):
                 raise ValueError(f"--cnn-ensemble-with {ckpt}: its run split the records "
                                  "otherwise than --cnn-checkpoint's; accepted runs on the same "
@@ -417,16 +504,26 @@ def main(argv=None) -> int:
     except (DatasetFileError, FileNotFoundError) as err:
         print(f"diagnosis: error: --data {err}", file=sys.stderr)
         return 2
-    data = load_arrays(args.data[0])
+    import h5py
+
+    with h5py.File(args.data[0], "r") as f:
+        has_references = "references" in f
+    if args.noise_on == "reference" and not has_references:
+        print(f"diagnosis: error: --noise-on reference: {args.data[0]} holds no references "
+              "(accepted a schema-2 file made with dataset.reference=true)", file=sys.stderr)
+        return 2
+    data = load_arrays(args.data[0], references=has_references)
+    data["orders"] = drawn_orders(args.data[0])
     if args.contribution_label == "coherence":
         data["contributions"] = data["contributions_coherence"]
     powers = (NoiseFloor.of_file(args.data[0]).at(data["operating"])
-              if args.noise_on == "healthy" else None)
+              if args.noise_on == "healthy" else
+              fluctuation_power(data["references"]) if args.noise_on == "reference" else None)
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     frac = tuple(args.fractions)
     if split is None:
-        split = split_records(args.data[0], frac, seed=args.seed, by="record")
+        split = split_records(args.data[0], frac, seed=args.seed, by=args.split_by)
     else:
         print(f"splits of the CNN's training run ({Path(args.cnn_checkpoint).parent.parent})")
     rows = []
@@ -436,7 +533,8 @@ def main(argv=None) -> int:
               f"{'validation' if args.on_validation else 'test'}")
         record_cnn = [args.cnn_checkpoint, *args.cnn_ensemble_with] if args.cnn_checkpoint \
             else []
-        rows += run_split(data, train, test, args, args.snr, "record", record_cnn, split["val"],
+        rows += run_split(data, train, test, args, args.snr, args.split_by, record_cnn,
+                          split["val"],
                           powers)
     if not args.no_operating_split and (args.cnn_operating_checkpoint
                                         or not args.on_validation):

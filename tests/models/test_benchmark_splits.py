@@ -172,7 +172,8 @@ def test_the_baselines_fit_at_each_scored_snr_unless_told_clean(monkeypatch, fit
 
     bench = load_benchmark("diagnosis")
     spy = _SpyBaseline()
-    monkeypatch.setattr(bench, "methods", lambda case, args, checkpoints=(): {"envelope": spy})
+    monkeypatch.setattr(bench, "methods",
+                        lambda case, args, checkpoints=(), *more: {"envelope": spy})
     data = _split_data()
     train, test = np.arange(8), np.arange(8, 12)
     args = SimpleNamespace(baselines_fit=fit, seed=0, cnn_tune_snr=None, noise_on="record",
@@ -228,7 +229,7 @@ def test_each_row_splits_its_exact_match_by_same_part_compound(monkeypatch):
 
     bench = load_benchmark("diagnosis")
     monkeypatch.setattr(bench, "methods",
-                        lambda case, args, checkpoints=(): {"envelope": _SpyBaseline()})
+                        lambda case, args, checkpoints=(), *more: {"envelope": _SpyBaseline()})
     data = _split_data(n=16)
     data["kinds"][8:] = False
     data["kinds"][8:10, [0, 3]] = True   # inner-race waviness and spall: same part, wrong

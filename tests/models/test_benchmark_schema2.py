@@ -1,0 +1,60 @@
+"""benchmarks/diagnosis.py on a schema-2 file, end to end: split by unit, noise on each
+record's own healthy reference, the tree baseline and the coherence baseline reading the
+references, the CNN's calibration on its run's validation records."""
+
+import json
+
+import numpy as np
+
+import train
+from tests.conftest import load_benchmark
+from tests.test_train import compose_train, schema2_dataset  # noqa: F401 - a fixture
+
+
+def test_the_schema_2_benchmark_runs_with_every_method(schema2_dataset, tmp_path,  # noqa: F811
+                                                       torch_one_thread):
+    run = tmp_path / "run"
+    train.train(compose_train(schema2_dataset, "data.split.by=unit", "model=wdcnn_small",
+                              "data.length=512", "trainer.max_epochs=1",
+                              "trainer.patience=null"), run)
+    bench = load_benchmark("diagnosis")
+    out = tmp_path / "bench"
+    assert bench.main(["--data", str(schema2_dataset), "--out", str(out), "--split-by", "unit",
+                       "--cnn-checkpoint", str(run / "checkpoints/best.pt"), "--cnn-hop", "256",
+                       # envelope: its features need records longer than these 0.4 s
+                       "--methods", "cnn", "coherence", "trees",
+                       "--noise-on", "reference", "--snr", "inf", "0",
+                       "--nperseg", "256", "--no-operating-split"]) == 0
+    rows = json.loads((out / "results.json").read_text())
+    assert {r["method"] for r in rows} == {"cnn", "coherence", "trees"}
+    assert {r["split"] for r in rows} == {"unit"} and {r["noise_on"] for r in rows} == {
+        "reference"}
+    cnn = [r for r in rows if r["method"] == "cnn"]
+    for row in cnn:  # a temperature fitted on validation, the ECE before and after
+        report = row["calibration"]
+        assert report["temperature"] > 0 and 0 <= report["ece"]["after"] <= 1
+    assert (out / "reliability_unit_0dB.png").is_file()
+    assert all(r["calibration"] is None for r in rows if r["method"] != "cnn")
+
+    # The orders the file draws reach the coherence baseline's signatures.
+    assert bench.drawn_orders(schema2_dataset) == list(range(6, 13))
+
+
+def test_noise_on_the_reference_gives_the_reference_the_same_noise_power():
+    from models.base import Records
+
+    bench = load_benchmark("diagnosis")
+    rng = np.random.default_rng(0)
+    signals = 10.0 + rng.standard_normal((3, 4096))
+    references = 10.0 + 0.5 * rng.standard_normal((3, 4096))
+    records = Records(signals, 1000.0, None, references)
+    powers = bench.fluctuation_power(references)
+    noisy = bench.noisy(records, 0.0, 7, [0, 1, 2], powers)
+    for got, clean, power in ((noisy.signals, signals, powers),
+                              (noisy.references, references, powers)):
+        noise = np.var(got - clean, axis=1)
+        np.testing.assert_allclose(noise, power, rtol=6 * np.sqrt(2 / 4096))
+    # the two streams are independent
+    a = (noisy.signals - signals).ravel()
+    b = (noisy.references - references).ravel()
+    assert abs(np.corrcoef(a, b)[0, 1]) < 0.05
