@@ -183,6 +183,27 @@ def methods(case, args, checkpoints=(), references: bool = False, orders=None):
     return {name: build[name]() for name in args.methods}
 
 
+def measure_through_encoder(data: dict, path) -> None:
+    """Replace the true IAS of ``data`` (every row of the file, in order) and of its
+    references with what each record's unit's encoder measures
+    (:class:`datasets.measurement.FileEncoder`: the file's encoder, the unit's line
+    errors, the record's jitter seeds), as ``train.py data.measured=true`` serves them."""
+    import h5py
+
+    from datasets.measurement import FileEncoder
+
+    encoder = FileEncoder.of_file(path)
+    with h5py.File(path, "r") as f:
+        nominal = f["records/nominal_speed"][:]
+        seeds = {"signals": f["records/encoder_seed"][:],
+                 "references": f["records/reference_encoder_seed"][:]}
+    for key, seed in seeds.items():
+        if key in data:
+            data[key] = np.stack([
+                encoder.measure(x, data["fs"], int(u), float(w), int(s))
+                for x, u, w, s in zip(data[key], data["unit"], nominal, seed, strict=True)])
+
+
 def drawn_orders(path) -> list[int] | None:
     """The waviness orders a schema-2 file's records draw (its stored
     ``dataset.severity.waviness_order``, both ends in); None for an older file, whose
@@ -459,6 +480,10 @@ def main(argv=None) -> int:
     parser.add_argument("--nperseg", type=int, default=1024)
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--no-operating-split", action="store_true")
+    parser.add_argument("--measured", action="store_true",
+                        help="every method reads the IAS each record's unit's encoder "
+                             "measures (schema-2 files made with dataset.encoder), as "
+                             "train.py data.measured=true serves it, instead of the true IAS")
     parser.add_argument("--split-by", choices=("record", "unit"), default="record",
                         help="the first split: by record, or by unit (each unit's records "
                              "on one side: schema-2 files; a --cnn-checkpoint's run must "
@@ -514,6 +539,13 @@ def main(argv=None) -> int:
         return 2
     data = load_arrays(args.data[0], references=has_references)
     data["orders"] = drawn_orders(args.data[0])
+    if args.measured:
+        try:
+            measure_through_encoder(data, args.data[0])
+        except ValueError as err:
+            print(f"diagnosis: error: --measured: {err}", file=sys.stderr)
+            return 2
+        print(f"every record measured through its unit's encoder ({args.data[0]})")
     if args.contribution_label == "coherence":
         data["contributions"] = data["contributions_coherence"]
     powers = (NoiseFloor.of_file(args.data[0]).at(data["operating"])

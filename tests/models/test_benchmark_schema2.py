@@ -23,7 +23,7 @@ def test_the_schema_2_benchmark_runs_with_every_method(schema2_dataset, tmp_path
                        "--cnn-checkpoint", str(run / "checkpoints/best.pt"), "--cnn-hop", "256",
                        # envelope: its features need records longer than these 0.4 s
                        "--methods", "cnn", "coherence", "trees",
-                       "--noise-on", "reference", "--snr", "inf", "0",
+                       "--noise-on", "reference", "--snr", "inf", "0", "--measured",
                        "--nperseg", "256", "--no-operating-split"]) == 0
     rows = json.loads((out / "results.json").read_text())
     assert {r["method"] for r in rows} == {"cnn", "coherence", "trees"}
@@ -58,3 +58,25 @@ def test_noise_on_the_reference_gives_the_reference_the_same_noise_power():
     a = (noisy.signals - signals).ravel()
     b = (noisy.references - references).ravel()
     assert abs(np.corrcoef(a, b)[0, 1]) < 0.05
+
+
+def test_the_encoder_measures_every_record_and_reference(schema2_dataset):  # noqa: F811
+    from datasets.measurement import FileEncoder
+    from datasets.store import load_arrays
+
+    bench = load_benchmark("diagnosis")
+    data = load_arrays(schema2_dataset, references=True)
+    true = {k: data[k].copy() for k in ("signals", "references")}
+    bench.measure_through_encoder(data, schema2_dataset)
+    import h5py
+
+    with h5py.File(schema2_dataset, "r") as f:
+        nominal = f["records/nominal_speed"][3]
+        seed = f["records/reference_encoder_seed"][3]
+    expected = FileEncoder.of_file(schema2_dataset).measure(
+        true["references"][3], data["fs"], int(data["unit"][3]), float(nominal), int(seed))
+    np.testing.assert_array_equal(data["references"][3], expected)
+    for key in ("signals", "references"):  # measured: near the truth, never equal to it
+        diff = data[key] - true[key]
+        assert np.all(np.abs(diff).max(axis=1) > 0)
+        assert np.abs(diff).mean() < 1e-2 * np.abs(true[key]).mean()
