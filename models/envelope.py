@@ -46,6 +46,26 @@ def carrier_frequencies(case: sim.Case, ias_mean: float) -> sim.CharacteristicFr
     return sim.characteristic_frequencies(gb, case.bearing, sim.Operating(input_speed_rpm=rpm))
 
 
+def family_levels(f, p, f0: float, fm: float, harmonics: int):
+    """Levels [dB over the local background] of a family's lines and strongest sidebands
+    in one spectrum ``(f, p)``, (harmonics, 2), and its excess line power; harmonics
+    beyond the spectrum stay 0 dB. ``f0``: the family's line [Hz or orders]; ``fm``: its
+    modulation (0: no sidebands)."""
+    levels = np.zeros((harmonics, 2))
+    excess = 0.0
+    for h in range(1, harmonics + 1):
+        centre = h * f0
+        if centre + fm >= f[-1]:
+            continue
+        bg = analysis.background_level(f, p, centre, 0.5 * f0) + 1e-300
+        line = analysis.line_level(f, p, centre)[0]
+        side = max(analysis.line_level(f, p, centre + fm)[0],
+                   analysis.line_level(f, p, abs(centre - fm))[0]) if fm else line
+        levels[h - 1] = 10 * np.log10([line / bg, side / bg])
+        excess += max(line - bg, 0.0)
+    return levels, excess
+
+
 def family_features(records: Records, case: sim.Case, harmonics: int = 5) -> dict:
     """Per-component family levels and the impulsiveness of each record.
 
@@ -69,16 +89,7 @@ def family_features(records: Records, case: sim.Case, harmonics: int = 5) -> dic
             kind = f"localized_{part}"
             f0, fm = freqs.for_fault(kind), freqs.modulation(kind)
             for s, p in enumerate((p_env[i], p_spec[i])):
-                for h in range(1, harmonics + 1):
-                    centre = h * f0
-                    if centre + fm >= f[-1]:
-                        continue
-                    bg = analysis.background_level(f, p, centre, 0.5 * f0) + 1e-300
-                    line = analysis.line_level(f, p, centre)[0]
-                    side = max(analysis.line_level(f, p, centre + fm)[0],
-                               analysis.line_level(f, p, abs(centre - fm))[0]) if fm else line
-                    levels[i, c, s, h - 1] = 10 * np.log10([line / bg, side / bg])
-                    excess[i, s, c] += max(line - bg, 0.0)
+                levels[i, c, s], excess[i, s, c] = family_levels(f, p, f0, fm, harmonics)
     sd = x.std(axis=1) + 1e-300
     impulsive = np.column_stack([scipy.stats.kurtosis(x, axis=1),
                                  np.abs(x).max(axis=1) / sd])

@@ -48,7 +48,7 @@ from .base import (
     check_labels,
     normalize_contributions,
 )
-from .envelope import family_features
+from .envelope import family_features, family_levels
 
 POWER_FLOOR = 1e-20
 """Floor of a family's excess power before it is taken to dB [(rad/s)^2]: far below any
@@ -96,24 +96,6 @@ def samples_per_rev(case: sim.Case, harmonics: int) -> int:
     return 2 ** math.ceil(math.log2(4 * top))
 
 
-def _family_levels(f, p, f0: float, fm: float, harmonics: int):
-    """Levels [dB over the local background] of a family's lines and sidebands in
-    one spectrum, and its excess line power; harmonics beyond the spectrum stay 0 dB."""
-    levels = np.zeros((harmonics, 2))
-    excess = 0.0
-    for h in range(1, harmonics + 1):
-        centre = h * f0
-        if centre + fm >= f[-1]:
-            continue
-        bg = analysis.background_level(f, p, centre, 0.5 * f0) + 1e-300
-        line = analysis.line_level(f, p, centre)[0]
-        side = max(analysis.line_level(f, p, centre + fm)[0],
-                   analysis.line_level(f, p, abs(centre - fm))[0]) if fm else line
-        levels[h - 1] = 10 * np.log10([line / bg, side / bg])
-        excess += max(line - bg, 0.0)
-    return levels, excess
-
-
 def order_features(records: Records, case: sim.Case, harmonics: int = 5) -> dict:
     """Family levels in the order spectrum of each record's IAS fluctuation.
 
@@ -136,7 +118,7 @@ def order_features(records: Records, case: sim.Case, harmonics: int = 5) -> dict
         # The records differ in length in revolutions (speed), so one at a time.
         o, p = analysis.order_spectrum(x, x, records.fs, spr)
         for c, part in enumerate(PARTS):
-            levels[i, c], excess[i, c] = _family_levels(o, p, *orders[part], harmonics)
+            levels[i, c], excess[i, c] = family_levels(o, p, *orders[part], harmonics)
     return {"levels": levels, "excess": excess}
 
 
