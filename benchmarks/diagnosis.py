@@ -207,7 +207,8 @@ def measure_through_encoder(data: dict, path) -> None:
 def drawn_orders(path) -> list[int] | None:
     """The waviness orders a schema-2 file's records draw (its stored
     ``dataset.severity.waviness_order``, both ends in); None for an older file, whose
-    benchmark of record used the seed paper's one signature a kind."""
+    benchmark of record used the seed paper's one signature a kind, or one the generator
+    did not make."""
     import h5py
     from omegaconf import OmegaConf
 
@@ -215,7 +216,10 @@ def drawn_orders(path) -> list[int] | None:
         if f.attrs.get("schema_version") != "2.0":
             return None
         config = OmegaConf.create(f.attrs["config"])
-    low, high = config.dataset.severity.waviness_order
+    drawn = OmegaConf.select(config, "dataset.severity.waviness_order")
+    if drawn is None:  # a file not made by the generator (a synthetic one)
+        return None
+    low, high = drawn
     return list(range(int(low), int(high) + 1))
 
 
@@ -242,9 +246,10 @@ def run_split(data, train, test, args, snrs, label, checkpoints=(), val=None, po
         matched = name != "cnn" and args.baselines_fit == "matched"
         if name == "cnn" and checkpoints:
             if tune_on is not None:  # the validation split, noise of another stream than test's
-                val = noisy(Records.from_arrays(data, tune_on), args.cnn_tune_snr,
-                            args.seed + 2, tune_on, power(tune_on))
-                method.tune_thresholds(val, {"kinds": data["kinds"][tune_on]}, args.threshold)
+                tune_records = noisy(Records.from_arrays(data, tune_on), args.cnn_tune_snr,
+                                     args.seed + 2, tune_on, power(tune_on))
+                method.tune_thresholds(tune_records, {"kinds": data["kinds"][tune_on]},
+                                       args.threshold)
                 print(f"  {label:9s} cnn thresholds re-tuned on {len(tune_on)} validation "
                       f"records at {args.cnn_tune_snr} dB: "
                       + " ".join(f"{t:.3f}" for t in method.thresholds_), flush=True)
