@@ -485,6 +485,10 @@ def main(argv=None) -> int:
     parser.add_argument("--nperseg", type=int, default=1024)
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--no-operating-split", action="store_true")
+    parser.add_argument("--coherence-orders", choices=("paper", "dataset"), default="paper",
+                        help="the coherence baseline's waviness signatures: the seed paper's "
+                             "order 8 alone (default, the benchmark of record's), or every "
+                             "order the file's records draw")
     parser.add_argument("--measured", action="store_true",
                         help="every method reads the IAS each record's unit's encoder "
                              "measures (schema-2 files made with dataset.encoder), as "
@@ -543,7 +547,7 @@ def main(argv=None) -> int:
               "(accepted a schema-2 file made with dataset.reference=true)", file=sys.stderr)
         return 2
     data = load_arrays(args.data[0], references=has_references)
-    data["orders"] = drawn_orders(args.data[0])
+    data["orders"] = drawn_orders(args.data[0]) if args.coherence_orders == "dataset" else None
     if args.measured:
         try:
             measure_through_encoder(data, args.data[0])

@@ -24,6 +24,7 @@ def test_the_schema_2_benchmark_runs_with_every_method(schema2_dataset, tmp_path
                        # envelope: its features need records longer than these 0.4 s
                        "--methods", "cnn", "coherence", "trees",
                        "--noise-on", "reference", "--snr", "inf", "0", "--measured",
+                       "--coherence-orders", "dataset",
                        "--nperseg", "256", "--no-operating-split"]) == 0
     rows = json.loads((out / "results.json").read_text())
     assert {r["method"] for r in rows} == {"cnn", "coherence", "trees"}
