@@ -27,6 +27,8 @@ def test_the_schema_2_benchmark_runs_with_every_method(schema2_dataset, tmp_path
                        "--coherence-orders", "dataset",
                        "--nperseg", "256", "--no-operating-split"]) == 0
     rows = json.loads((out / "results.json").read_text())
+    # The table regenerates from the JSON, byte for byte.
+    assert bench.table(rows) + "\n" == (out / "results.md").read_text()
     assert {r["method"] for r in rows} == {"cnn", "coherence", "trees"}
     assert {r["split"] for r in rows} == {"unit"} and {r["noise_on"] for r in rows} == {
         "reference"}
