@@ -1,6 +1,6 @@
 """What a schema-2 record costs against a schema-1 record with the same labels.
 
-Run ``python benchmarks/schema_cost.py [--records N] [--duration S] [--repeats R]``.
+Run ``python experiments/schema_cost.py [--records N] [--duration S] [--repeats R]``.
 
 Schema 2 adds the realistic effects (``effects=realistic``: slip, ball spacing, per-ball
 waviness, gravity, mesh contact loss, load and speed fluctuation), unit-to-unit variation
@@ -42,7 +42,7 @@ from pathlib import Path
 import numpy as np
 
 ROOT = Path(__file__).resolve().parents[1]
-if str(ROOT) not in sys.path:  # run as a script, benchmarks/ is sys.path[0], not the root
+if str(ROOT) not in sys.path:  # run as a script, experiments/ is sys.path[0], not the root
     sys.path.insert(0, str(ROOT))
 
 TARGET = 1.3
