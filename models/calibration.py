@@ -79,13 +79,19 @@ class Reliability(NamedTuple):
         return float(np.sum(self.counts[full] / self.counts.sum() * gap))
 
 
+def _finite(name: str, values, accepted: str) -> np.ndarray:
+    """``values`` as a finite float (n,) or (n, k) array, or a ValueError naming it."""
+    x = np.asarray(values, dtype=float)
+    if x.ndim not in (1, 2) or x.shape[0] == 0 or x.size == 0:
+        raise ValueError(f"{name} has shape {x.shape}: accepted (n,) or (n, kinds) with n >= 1")
+    if not np.all(np.isfinite(x)):
+        raise ValueError(f"{name} holds non-finite values: accepted {accepted}")
+    return x
+
+
 def _probabilities(name: str, values) -> np.ndarray:
     """``values`` as a float (n,) or (n, k) array of probabilities, or a ValueError naming it."""
-    p = np.asarray(values, dtype=float)
-    if p.ndim not in (1, 2) or p.shape[0] == 0 or p.size == 0:
-        raise ValueError(f"{name} has shape {p.shape}: accepted (n,) or (n, kinds) with n >= 1")
-    if not np.all(np.isfinite(p)):
-        raise ValueError(f"{name} holds non-finite values: accepted probabilities in [0, 1]")
+    p = _finite(name, values, "probabilities in [0, 1]")
     if p.min() < 0 or p.max() > 1:
         raise ValueError(f"{name} holds values in [{p.min():g}, {p.max():g}]: accepted "
                          "probabilities in [0, 1]")
@@ -94,12 +100,7 @@ def _probabilities(name: str, values) -> np.ndarray:
 
 def _logits(name: str, values) -> np.ndarray:
     """``values`` as a float (n,) or (n, k) array of finite logits, or a ValueError naming it."""
-    z = np.asarray(values, dtype=float)
-    if z.ndim not in (1, 2) or z.shape[0] == 0 or z.size == 0:
-        raise ValueError(f"{name} has shape {z.shape}: accepted (n,) or (n, kinds) with n >= 1")
-    if not np.all(np.isfinite(z)):
-        raise ValueError(f"{name} holds non-finite values: accepted finite logits")
-    return z
+    return _finite(name, values, "finite logits")
 
 
 def _truth(name: str, values, shape: tuple) -> np.ndarray:
