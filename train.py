@@ -146,12 +146,18 @@ def build_data(cfg) -> dict:
                 f"{list(split.fractions)}, {sum(s.size for s in splits.values())} records): "
                 "training needs all three (checkpoints are chosen on val, scores on test)")
     reference, spectrum = None, _record_spectrum(data)
-    if _healthy_reference(data):
+    source = _healthy_reference(data)
+    if source is not None and spectrum is None:
+        raise ConfigError(f"data.healthy_reference = {source} needs data.record_spectrum: "
+                          "accepted it only with a record spectrum")
+    if source == "stored":
+        from datasets.healthy_reference import StoredReference
+
+        reference = StoredReference(spectrum, bool(data.order_domain), int(data.samples_per_rev))
+        print("train: each record read against its own stored healthy reference", flush=True)
+    elif source == "simulated":
         from datasets.healthy_reference import HealthyReference
 
-        if spectrum is None:
-            raise ConfigError("data.healthy_reference = true needs data.record_spectrum: "
-                              "accepted true only with a record spectrum")
         try:
             reference = HealthyReference.of_files(paths, spectrum, bool(data.order_domain),
                                                   int(data.samples_per_rev))
@@ -266,11 +272,21 @@ def _measured(data) -> bool:
     return value
 
 
-def _healthy_reference(data) -> bool:
-    """``data.healthy_reference`` checked: a bool (absent: false)."""
+HEALTHY_REFERENCES = ("simulated", "stored")
+"""``data.healthy_reference``: the nominal gearbox simulated at each condition (``true``
+too), or each record's own stored healthy run (schema 2)."""
+
+
+def _healthy_reference(data) -> str | None:
+    """``data.healthy_reference`` checked: "simulated", "stored" or None (false, absent)."""
     value = data.get("healthy_reference", False)
-    if not isinstance(value, bool):
-        raise ConfigError(f"data.healthy_reference = {value!r}: accepted true or false")
+    if value is True:
+        return "simulated"
+    if value is False or value is None:
+        return None
+    if value not in HEALTHY_REFERENCES:
+        raise ConfigError(f"data.healthy_reference = {value!r}: accepted false, true "
+                          f"(simulated) or one of {HEALTHY_REFERENCES}")
     return value
 
 
@@ -285,7 +301,7 @@ def build_model(cfg, length: int, length_name: str = "data.length"):
 
     net = {**tied_to_length(_container(cfg.model.net), length),
            **extra_input_sizes(_scalars(cfg.data), _record_spectrum(cfg.data),
-                               _healthy_reference(cfg.data))}
+                               _healthy_reference(cfg.data) is not None)}
     try:
         model = WDCNN(**net)
     except (TypeError, ValueError) as err:

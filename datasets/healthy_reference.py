@@ -221,18 +221,7 @@ class HealthyReference:
 
     def check_matches(self, record_spectrum, order_domain: bool, samples_per_rev: int) -> None:
         """Raise ValueError unless the reference was made as these inputs are."""
-        spec = check_record_spectrum(record_spectrum)
-        if spec is None:
-            raise ValueError("healthy_reference needs record_spectrum: accepted a "
-                             "healthy_reference only with a record_spectrum")
-        if spec != self.record_spectrum:
-            raise ValueError(f"healthy_reference: made with record_spectrum = "
-                             f"{self.record_spectrum}, the inputs use {spec}; accepted the same")
-        if (bool(order_domain), int(samples_per_rev)) != (self.order_domain,
-                                                          self.samples_per_rev):
-            raise ValueError(f"healthy_reference: made with order_domain = "
-                             f"{self.order_domain}, samples_per_rev = {self.samples_per_rev}; "
-                             f"the inputs use {bool(order_domain)}, {int(samples_per_rev)}")
+        _check_made_as(self, record_spectrum, order_domain, samples_per_rev)
 
     def to_dict(self) -> dict:
         """Plain lists and numbers (a checkpoint's meta); :meth:`from_dict` reads it back."""
@@ -294,3 +283,98 @@ class HealthyReference:
             lambda a, b: np.allclose(a, b, atol=1e-6), "healthy_reference")
         return cls(conditions, spectra, parts[0].record_spectrum, order_domain,
                    samples_per_rev)
+
+
+def _check_made_as(reference, record_spectrum, order_domain: bool, samples_per_rev: int
+                   ) -> None:
+    """Raise ValueError unless ``reference`` was made as these inputs are."""
+    spec = check_record_spectrum(record_spectrum)
+    if spec is None:
+        raise ValueError("healthy_reference needs record_spectrum: accepted a "
+                         "healthy_reference only with a record_spectrum")
+    if spec != reference.record_spectrum:
+        raise ValueError(f"healthy_reference: made with record_spectrum = "
+                         f"{reference.record_spectrum}, the inputs use {spec}; accepted the "
+                         "same")
+    if (bool(order_domain), int(samples_per_rev)) != (reference.order_domain,
+                                                      reference.samples_per_rev):
+        raise ValueError(f"healthy_reference: made with order_domain = "
+                         f"{reference.order_domain}, samples_per_rev = "
+                         f"{reference.samples_per_rev}; the inputs use {bool(order_domain)}, "
+                         f"{int(samples_per_rev)}")
+
+
+@dataclass(frozen=True)
+class StoredReference:
+    """Each record read against its own unit's healthy run at its condition.
+
+    Where a data file stores each record's healthy reference (schema 2,
+    ``dataset.reference``: the record's unit, healthy, at its operating
+    condition, with randomness of its own), that run, measured as the record
+    is, is the baseline: what a plant records of each machine when it is new.
+    Unlike :class:`HealthyReference` (the nominal gearbox simulated from the
+    file's config), it carries the unit's own tolerances and a run's scatter.
+    The reference comes with each record (:meth:`rows`), so this object holds
+    only how its spectrum is made.
+
+    Parameters
+    ----------
+    record_spectrum : dict
+        ``nfft``, ``bins``, ``floor_db`` of the spectra.
+    order_domain : bool
+        Whether the records (and so their references) are angle-resampled ...
+    samples_per_rev : int
+        ... to this many samples per carrier revolution.
+    """
+
+    record_spectrum: dict
+    order_domain: bool
+    samples_per_rev: int
+
+    def __post_init__(self):
+        spec = check_record_spectrum(self.record_spectrum)
+        if spec is None:
+            raise ValueError("healthy_reference.record_spectrum = None: accepted a dict of "
+                             "nfft, bins, floor_db")
+        object.__setattr__(self, "record_spectrum", spec)
+        object.__setattr__(self, "order_domain", bool(self.order_domain))
+        object.__setattr__(self, "samples_per_rev", int(self.samples_per_rev))
+
+    @property
+    def span_db(self) -> float:
+        """The residual's scale [dB]: |floor_db|; residuals are clipped to +- this."""
+        return -self.record_spectrum["floor_db"]
+
+    def rows(self, x, reference) -> np.ndarray:
+        """The record spectrum a network reads against its own reference, float32 (2, bins).
+
+        ``x`` and ``reference``: the record and its healthy reference, both
+        prepared already (resampled when ``order_domain``). Row 0 is
+        :func:`datasets.features.record_log_spectrum` of ``x``; row 1 its
+        :func:`absolute_log_spectrum` minus the reference's, in units of
+        :attr:`span_db`, clipped to [-1, 1], as :meth:`HealthyReference.rows`.
+        """
+        spec = self.record_spectrum
+        power, total = record_power(x, spec["nfft"], spec["bins"])
+        residual = (_absolute_db(power, total, spec["floor_db"])
+                    - absolute_log_spectrum(reference, **spec)) / self.span_db
+        return np.stack([relative_log_spectrum(power, total, spec["floor_db"]),
+                         np.clip(residual, -1.0, 1.0).astype(np.float32)])
+
+    def check_matches(self, record_spectrum, order_domain: bool, samples_per_rev: int) -> None:
+        """Raise ValueError unless the reference is made as these inputs are."""
+        _check_made_as(self, record_spectrum, order_domain, samples_per_rev)
+
+    def to_dict(self) -> dict:
+        """Plain numbers (a checkpoint's meta); :func:`reference_from_dict` reads it back."""
+        return {"stored": True, "record_spectrum": dict(self.record_spectrum),
+                "order_domain": self.order_domain, "samples_per_rev": self.samples_per_rev}
+
+
+def reference_from_dict(d) -> HealthyReference | StoredReference:
+    """A healthy reference from its ``to_dict()`` (or itself): simulated or stored."""
+    if isinstance(d, (HealthyReference, StoredReference)):
+        return d
+    if isinstance(d, dict) and d.get("stored"):
+        return StoredReference(**{k: v for k, v in d.items() if k != "stored"})
+    return HealthyReference.from_dict(d)

@@ -16,7 +16,9 @@ one record as measured, in this order:
 3. ``record_spectrum`` of the whole (resampled) record
    (:func:`~datasets.features.record_log_spectrum`), with a
    ``healthy_reference`` a second row, its residual against the healthy
-   gearbox at the record's operating condition;
+   gearbox at the record's operating condition, or, with a
+   :class:`~datasets.healthy_reference.StoredReference`, against the
+   record's own unit's healthy run (given with the record, prepared the same way);
 4. a crop of ``length`` samples (:func:`~datasets.features.crop_start`), then
    windows of ``window`` samples every ``hop``
    (:func:`~datasets.features.window_starts`), each normalized on its own
@@ -51,7 +53,7 @@ from .features import (
     to_length,
     window_starts,
 )
-from .healthy_reference import HealthyReference
+from .healthy_reference import HealthyReference, StoredReference, reference_from_dict
 
 
 @dataclass(frozen=True)
@@ -102,10 +104,12 @@ class Preprocessor:
     record_spectrum : dict, optional
         ``nfft``, ``bins``, ``floor_db`` of the whole record's log spectrum each
         input carries.
-    healthy_reference : HealthyReference or dict, optional
+    healthy_reference : HealthyReference, StoredReference or dict, optional
         With ``record_spectrum``: a second spectrum row, the residual against
-        the healthy gearbox at the record's operating condition. Made with the
-        same ``record_spectrum``, ``order_domain`` and ``samples_per_rev``.
+        the healthy gearbox at the record's operating condition
+        (HealthyReference), or against the record's own healthy reference
+        given to :meth:`record` (StoredReference). Made with the same
+        ``record_spectrum``, ``order_domain`` and ``samples_per_rev``.
 
     Raises
     ------
@@ -123,7 +127,7 @@ class Preprocessor:
     normalize: str = "none"
     scalars: tuple = ()
     record_spectrum: dict | None = None
-    healthy_reference: HealthyReference | dict | None = None
+    healthy_reference: HealthyReference | StoredReference | dict | None = None
 
     def __post_init__(self) -> None:
         def put(name, value):
@@ -160,7 +164,7 @@ class Preprocessor:
         put("scalars", check_scalars(self.scalars))
         put("record_spectrum", check_record_spectrum(self.record_spectrum))
         if self.healthy_reference is not None:
-            reference = HealthyReference.from_dict(self.healthy_reference)
+            reference = reference_from_dict(self.healthy_reference)
             reference.check_matches(self.record_spectrum, self.order_domain,
                                     self.samples_per_rev)
             put("healthy_reference", reference)
@@ -188,16 +192,22 @@ class Preprocessor:
             if "load_torque" in self.scalars:
                 raise ValueError(f"scalars = {list(self.scalars)}: 'load_torque' needs the "
                                  "records' operating conditions (operating is None)")
-            if self.healthy_reference is not None:
+            if isinstance(self.healthy_reference, HealthyReference):
                 raise ValueError("healthy_reference: the records' operating conditions are "
                                  "needed (operating is None)")
             return
-        if self.healthy_reference is not None:
+        if isinstance(self.healthy_reference, HealthyReference):
             for speed, load in np.unique(np.asarray(operating, np.float64).reshape(-1, 2),
                                          axis=0):
                 self.healthy_reference.at(speed, load)
 
-    def record(self, measured, operating=None, *, n_samples: int | None = None) -> Prepared:
+    @property
+    def stored_reference(self) -> bool:
+        """Whether :meth:`record` needs each record's own healthy reference."""
+        return isinstance(self.healthy_reference, StoredReference)
+
+    def record(self, measured, operating=None, *, n_samples: int | None = None,
+               reference=None) -> Prepared:
         """Steps 1-3 of the module docstring: the record in the inputs' domain, and its extras.
 
         Parameters
@@ -212,10 +222,17 @@ class Preprocessor:
             (:func:`datasets.features.to_length`), before its spectrum: what
             IASDataset does so that a record's items keep one shape while the
             noise, and with it the measured angle, changes by epoch.
+        reference : array_like, optional
+            The record's own healthy reference as measured [rad/s], (m,) at
+            ``fs``: needed with a StoredReference (and refused without one).
         """
         measured = np.asarray(measured, np.float64)
         if measured.ndim != 1:
             raise ValueError(f"measured has shape {measured.shape}: accepted one record (n,)")
+        if self.stored_reference != (reference is not None):
+            raise ValueError("reference: accepted the record's own healthy reference exactly "
+                             "when healthy_reference is a StoredReference"
+                             f" (it is {type(self.healthy_reference).__name__})")
         if operating is None:
             self.check_conditions(None)  # raises where a setting needs the condition
         else:
@@ -230,11 +247,23 @@ class Preprocessor:
         if n_samples is not None:
             signal = to_length(signal, int(n_samples))
         if self.record_spectrum:
-            if self.healthy_reference is not None:
+            if self.stored_reference:
+                extras["record_spectrum"] = self.healthy_reference.rows(
+                    signal, self._prepared_reference(reference, signal.size))
+            elif self.healthy_reference is not None:
                 extras["record_spectrum"] = self.healthy_reference.rows(signal, *operating)
             else:
                 extras["record_spectrum"] = record_log_spectrum(signal, **self.record_spectrum)
         return Prepared(signal, extras)
+
+    def _prepared_reference(self, reference, n_samples: int) -> np.ndarray:
+        """A record's healthy reference in the record's domain, at the record's length."""
+        reference = np.asarray(reference, np.float64)
+        if reference.ndim != 1:
+            raise ValueError(f"reference has shape {reference.shape}: accepted one record (m,)")
+        if self.order_domain:
+            reference = angle_domain(reference, self.fs, self.samples_per_rev)
+        return to_length(reference, n_samples)
 
     def starts(self, n: int, rng: np.random.Generator | None = None) -> np.ndarray:
         """Step 4's places: the start of each input in a prepared record of n samples.
@@ -273,13 +302,13 @@ class Preprocessor:
         return normalize(signal[start:start + width], self.normalize)
 
     def __call__(self, measured, operating=None, *, rng: np.random.Generator | None = None,
-                 n_samples: int | None = None) -> tuple[np.ndarray, dict]:
+                 n_samples: int | None = None, reference=None) -> tuple[np.ndarray, dict]:
         """Every input of one measured record, float32 (m, L), and its extras.
 
         :meth:`record`, :meth:`starts`, :meth:`cut`: what a network reads of
         the record (see the module docstring).
         """
-        prepared = self.record(measured, operating, n_samples=n_samples)
+        prepared = self.record(measured, operating, n_samples=n_samples, reference=reference)
         signal = prepared.signal
         inputs = [self.cut(signal, s) for s in self.starts(signal.size, rng)]
         return np.asarray(inputs, np.float32), prepared.extras

@@ -65,7 +65,11 @@ healthy gearbox's strongest one (docs/benchmark/NOTEBOOK.md). With a
 ``healthy_reference`` (:class:`datasets.healthy_reference.HealthyReference`)
 the item's ``record_spectrum`` has a second row: the record's absolute
 spectrum minus the healthy gearbox's at the record's operating condition,
-which keeps the lines' levels that the relative spectrum divides away.
+which keeps the lines' levels that the relative spectrum divides away. With a
+:class:`~datasets.healthy_reference.StoredReference` that row is against the
+record's own healthy reference (the file's ``references``), measured as the
+record is: the encoder (with ``measure``), then noise of the record's noise
+power at its SNR, from a stream of its own (the same sensor, another run).
 
 Files are opened lazily: the constructor reads the small per-record arrays
 (labels, operating conditions) once and closes the files; each process
@@ -88,7 +92,7 @@ from .measurement import FileEncoder
 from .preprocess import Preprocessor
 from .splits import RecordTable, open_file, read_table
 
-_NOISE_STREAM, _CROP_STREAM = 1, 2
+_NOISE_STREAM, _CROP_STREAM, _REFERENCE_NOISE_STREAM = 1, 2, 3
 SNR_ON = ("record", "reference")
 CONTRIBUTION_LABELS = ("energy", "coherence")
 """The contribution label served: each fault's energy share (schema 2's primary,
@@ -238,11 +242,12 @@ class IASDataset(torch.utils.data.Dataset):
             pre.check_conditions(np.column_stack([self.table.input_speed_rpm[self.records],
                                                   self.table.load_torque[self.records]]))
         self.snr_on, self.measure = snr_on, measure
-        if snr_on == "reference":
+        for needs, name in ((snr_on == "reference", "snr_on = 'reference'"),
+                            (pre.stored_reference, "healthy_reference = stored")):
             lacking = [str(p) for p, has in zip(self.paths, self.table.has_references,
                                                 strict=True) if not has]
-            if lacking:
-                raise ValueError(f"snr_on = 'reference': {lacking} hold no references "
+            if needs and lacking:
+                raise ValueError(f"{name}: {lacking} hold no references "
                                  "(made with dataset.reference=false, or before schema 2); "
                                  "accepted files with references")
         self._encoders = [FileEncoder.of_file(p) for p in self.paths] if measure else None
@@ -408,23 +413,36 @@ class IASDataset(torch.utils.data.Dataset):
     def measured(self, record: int) -> tuple[np.ndarray, np.ndarray]:
         """The clean IAS of a global record id and the IAS as measured (with ``measure``,
         by the encoder; with ``snr_db``, noise added) [rad/s]."""
+        clean, x, _ = self._measured(record)
+        return clean, x
+
+    def _measured(self, record: int) -> tuple[np.ndarray, np.ndarray, np.ndarray | None]:
+        """:meth:`measured`, and with a stored healthy reference, the reference as
+        measured (the encoder, then noise of the record's power at its SNR)."""
         clean = self.read_record(record)
         x = self._encoded(record, clean, self.table.encoder_seed)
+        reference = None
+        if self.preprocessor.stored_reference:
+            reference = self._encoded(record, self.read_reference(record),
+                                      self.table.reference_encoder_seed)
         if self.snr_db is None:
-            return clean, x
+            return clean, x, reference
         rng = self._rng(record, _NOISE_STREAM)
         snr = rng.uniform(*self.snr_db) if isinstance(self.snr_db, tuple) else self.snr_db
-        power = None
+        power = None  # add_noise's default: the record's own fluctuation power
         if self.noise_floor is not None:  # looked up once per selected record, at __init__
             power = self._noise_power.get(int(record))
             if power is None:
                 power = self.noise_floor.at([[self.table.input_speed_rpm[record],
                                               self.table.load_torque[record]]])[0]
         elif self.snr_on == "reference":
-            ref = self._encoded(record, self.read_reference(record),
-                                self.table.reference_encoder_seed)
+            ref = reference if reference is not None else self._encoded(
+                record, self.read_reference(record), self.table.reference_encoder_seed)
             power = np.mean((ref - ref.mean()) ** 2)
-        return clean, add_noise(x, snr, rng, power)
+        if reference is not None:  # the same sensor: noise of the record's power
+            reference = add_noise(reference, snr, self._rng(record, _REFERENCE_NOISE_STREAM),
+                                  np.mean((x - x.mean()) ** 2) if power is None else power)
+        return clean, add_noise(x, snr, rng, power), reference
 
     def signal(self, index: int) -> np.ndarray:
         """The signal of item ``index`` as a float64 array (L,) (see the module docstring)."""
@@ -434,11 +452,12 @@ class IASDataset(torch.utils.data.Dataset):
         """Item ``index``'s signal, float64 (L,), and what it carries beside it."""
         position, w = (int(v) for v in self.item_index[index])
         record = int(self.records[position])
-        _, measured = self.measured(record)
+        _, measured, reference = self._measured(record)
         pre = self.preprocessor
         prepared = pre.record(measured, (self.table.input_speed_rpm[record],
                                          self.table.load_torque[record]),
-                              n_samples=int(self.record_lengths[position]))
+                              n_samples=int(self.record_lengths[position]),
+                              reference=reference)
         rng = self._rng(record, _CROP_STREAM) if self.crop == "random" else None
         start = pre.starts(prepared.signal.size, rng)[w]
         return pre.cut(prepared.signal, int(start)), prepared.extras

@@ -115,11 +115,13 @@ class CNNDiagnoser:
     record_spectrum : dict, optional
         ``nfft``, ``bins``, ``floor_db`` of the whole record's log spectrum the
         network reads beside each input (its ``record_spectrum_bins``).
-    healthy_reference : HealthyReference or dict, optional
+    healthy_reference : HealthyReference, StoredReference or dict, optional
         With ``record_spectrum``, the healthy gearbox's spectrum at each
         operating condition (:class:`datasets.healthy_reference.HealthyReference`
-        or its ``to_dict()``); each record's residual against it is read as a
-        second row of the record spectrum. Needs ``Records.operating``.
+        or its ``to_dict()``; needs ``Records.operating``), or each record's
+        own healthy reference (:class:`~datasets.healthy_reference.StoredReference`;
+        needs ``Records.references``); each record's residual against it is
+        read as a second row of the record spectrum.
     net : dict, optional
         Keyword arguments of :class:`models.cnn1d.WDCNN` (``n_scalars`` and
         ``record_spectrum_bins`` follow ``scalars`` and ``record_spectrum``).
@@ -204,10 +206,16 @@ class CNNDiagnoser:
         whole record in the inputs' domain, and what the network reads beside it."""
         pre = self.preprocessor(records.fs)  # the settings checked, before any work
         pre.check_conditions(records.operating)
+        if pre.stored_reference and records.references is None:
+            raise ValueError("this network reads each record against its own healthy "
+                             "reference: accepted Records(..., references=...), the records' "
+                             "healthy runs at their conditions")
         operating = records.operating if records.operating is not None \
             else [None] * len(records)
-        return [pre.record(x, condition)
-                for x, condition in zip(records.signals, operating, strict=True)]
+        references = records.references if pre.stored_reference else [None] * len(records)
+        return [pre.record(x, condition, reference=reference)
+                for x, condition, reference in zip(records.signals, operating, references,
+                                                   strict=True)]
 
     def extra_inputs(self, records: Records, prepared: list[Prepared] | None = None) -> dict:
         """What the network reads beside each record's signal: (n, ...) arrays by name.
@@ -223,9 +231,9 @@ class CNNDiagnoser:
         against the preprocessing."""
         if self.healthy_reference is None:
             return None
-        from datasets.healthy_reference import HealthyReference
+        from datasets.healthy_reference import reference_from_dict
 
-        reference = HealthyReference.from_dict(self.healthy_reference)
+        reference = reference_from_dict(self.healthy_reference)
         reference.check_matches(self.record_spectrum, self.order_domain, self.samples_per_rev)
         return reference
 

@@ -358,12 +358,12 @@ def test_a_run_with_the_healthy_reference_carries_it_to_the_diagnoser(single_fau
     assert variants[0]["by_snr_db"]["inf"]["exact_match"] == pytest.approx(plain["exact_match"])
     with pytest.raises(SystemExit):
         mismatch.main([*common, "--load-factor", "3"])
-    with pytest.raises(train.ConfigError, match="data.healthy_reference = true needs "
+    with pytest.raises(train.ConfigError, match="data.healthy_reference = simulated needs "
                                                 "data.record_spectrum"):
         train.train(compose_train(single_fault_dataset, "data.healthy_reference=true"),
                     tmp_path / "bad")
     with pytest.raises(train.ConfigError, match="data.healthy_reference = 'yes': accepted "
-                                                "true or false"):
+                                                "false, true"):
         train.train(compose_train(single_fault_dataset, "data.healthy_reference=yes"),
                     tmp_path / "bad")
 
@@ -477,3 +477,35 @@ def test_a_schema_2_file_trains_on_the_measured_ias_with_noise_on_its_references
     ids = coherence["train"].records
     np.testing.assert_array_equal(coherence["train"].labels()["contributions"],
                                   coherence["train"].table.contributions_coherence[ids])
+
+
+def test_a_run_read_against_each_records_stored_reference(schema2_dataset, tmp_path):
+    """data.healthy_reference=stored: each record's spectrum row is read against its own
+    stored healthy run, the checkpoint says so, and a diagnoser loaded from it scores the
+    test split as train.py's own test did when given the records' references (and refuses
+    records without them)."""
+    cfg = compose_train(schema2_dataset, "data.split.by=unit", "model=wdcnn_small",
+                        "data.length=512", "+data.record_spectrum={nfft:2048,bins:128}",
+                        "data.healthy_reference=stored", "trainer.max_epochs=1",
+                        "trainer.patience=null")
+    data = train.build_data(cfg)
+    item = data["test"][0]
+    assert item["record_spectrum"].shape == (2, 128)
+    train.train(cfg, tmp_path)
+    best = tmp_path / "checkpoints" / "best.pt"
+    meta = load_checkpoint(best)["meta"]
+    assert meta["net"]["record_spectrum_inputs"] == 2
+    assert meta["preprocess"]["healthy_reference"]["stored"] is True
+    diag = CNNDiagnoser.from_checkpoint(best, device="cpu")
+    saved = np.load(tmp_path / "test_predictions.npz")
+    arrays = load_arrays(schema2_dataset, references=True)
+    records = Records.from_arrays(arrays, saved["record"])
+    np.testing.assert_allclose(diag.record_outputs(records)[0], saved["scores"], rtol=1e-4,
+                               atol=1e-6)
+    with pytest.raises(ValueError, match="against its own healthy reference: accepted "
+                                         r"Records\(\.\.\., references=\.\.\.\)"):
+        diag.record_outputs(Records(records.signals, records.fs, records.operating))
+    with pytest.raises(train.ConfigError, match="data.healthy_reference = stored needs "
+                                                "data.record_spectrum"):
+        train.train(compose_train(schema2_dataset, "data.split.by=unit",
+                                  "data.healthy_reference=stored"), tmp_path / "bad")

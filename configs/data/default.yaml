@@ -32,8 +32,10 @@ scalars: []                  # read beside the signal, measured on the whole noi
                              # mean_speed [rad/s], log_rms [log10 rad/s], load_torque [N m]
 record_spectrum: null         # or {nfft: .., bins: .., floor_db: -60}: each input also carries
                              # its whole record's log spectrum, zero-padded to nfft samples
-healthy_reference: false     # true (needs record_spectrum): beside it, the record's spectrum
-                             # minus the healthy gearbox's at its operating condition,
-                             # simulated from the data file's config (datasets.healthy_reference)
+healthy_reference: false     # true or simulated (needs record_spectrum): beside it, the
+                             # record's spectrum minus the healthy gearbox's at its operating
+                             # condition, simulated from the data file's config
+                             # (datasets.healthy_reference); stored: minus the record's own
+                             # stored healthy reference's, measured as the record is (schema 2)
 batch_size: 32
 num_workers: 0               # DataLoader workers (IASDataset is fork/spawn-safe)

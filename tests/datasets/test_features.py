@@ -189,6 +189,39 @@ def test_bad_settings_raise_naming_the_field(kwargs, match):
         Preprocessor(**{"fs": FS, **kwargs})
 
 
+def test_a_record_read_against_its_own_stored_reference():
+    """StoredReference: the second row is the record's absolute spectrum minus its own
+    reference's, in units of |floor_db|: zero against itself, and a line 6.02 dB above the
+    reference's (twice its amplitude) stands at 6.02 / 60 in its bin."""
+    from datasets.healthy_reference import StoredReference, reference_from_dict
+
+    spec = {"nfft": 4096, "bins": 256, "floor_db": -60.0}
+    stored = StoredReference(spec, False, 1024)
+    pre = Preprocessor(fs=FS, record_spectrum=spec, healthy_reference=stored.to_dict())
+    assert pre.stored_reference and pre.healthy_reference == stored
+    assert reference_from_dict(stored.to_dict()) == stored
+    t = np.arange(4096) / FS
+    tone = 40.0 * FS / 4096  # on bin 40 (bins 1..256 are kept: row index 39)
+    record = 20.0 + 0.2 * np.sin(2 * np.pi * tone * t) + 0.01 * np.sin(2 * np.pi * 300.0 * t)
+    reference = 20.0 + 0.1 * np.sin(2 * np.pi * tone * t) + 0.01 * np.sin(2 * np.pi * 300.0 * t)
+    _, own = pre(record, reference=record)
+    np.testing.assert_array_equal(own["record_spectrum"][1], 0.0)
+    _, against = pre(record, reference=reference)
+    rows = against["record_spectrum"]
+    assert rows.shape == (2, 256)
+    np.testing.assert_array_equal(rows[0], own["record_spectrum"][0])  # row 0: the record's
+    assert rows[1][39] == pytest.approx(20 * np.log10(2.0) / 60.0, abs=1e-4)
+    assert abs(rows[1][239]) < 1e-4  # the 300 Hz line (bin 240), alike in both: 0
+    with pytest.raises(ValueError, match="reference: accepted the record's own healthy "
+                                         "reference exactly when healthy_reference is a "
+                                         "StoredReference"):
+        pre(record)
+    with pytest.raises(ValueError, match=r"\(it is NoneType\)"):
+        Preprocessor(fs=FS, record_spectrum=spec)(record, reference=record)
+    with pytest.raises(ValueError, match="healthy_reference: made with order_domain = False"):
+        Preprocessor(fs=FS, record_spectrum=spec, healthy_reference=stored, order_domain=True)
+
+
 def test_what_a_record_needs_of_its_operating_condition():
     from datasets.healthy_reference import HealthyReference
 
