@@ -264,7 +264,8 @@ def run_split(data, train, test, args, snrs, label, checkpoints=(), val=None, po
             start = time.perf_counter()
             diagnosis = method.predict(records)
             seconds = (time.perf_counter() - start) / max(len(test), 1)
-            scores = evaluate(diagnosis, data["kinds"][test], data["contributions"][test])
+            scores = evaluate(diagnosis, data["kinds"][test], data["contributions"][test],
+                              interaction=data["interaction"][test])
             calibration = None
             if name == "cnn" and checkpoints and val is not None and len(val) \
                     and not args.on_validation:
@@ -279,6 +280,8 @@ def run_split(data, train, test, args, snrs, label, checkpoints=(), val=None, po
                          "contribution_mae": scores["contribution_mae"],
                          "contribution_mae_right": scores["contribution_mae_right"],
                          "contribution_mae_wrong": scores["contribution_mae_wrong"],
+                         "contribution_mae_compound": scores["contribution_mae_compound"],
+                         "by_interaction": scores["by_interaction"],
                          "by_compound": scores["by_compound"],
                          "seconds_per_record": seconds, "n_test": int(len(test)),
                          "scored_on": "validation" if args.on_validation else "test",
@@ -348,6 +351,8 @@ def table(rows) -> str:
                      f"{r['macro_f1']:.3f} | {r['contribution_mae']:.3f} | "
                      f"{r['seconds_per_record'] * 1e3:.1f} | {r['n_test']} |")
     lines += compound_table(rows)
+    lines += contribution_table(rows)
+    lines += calibration_table(rows)
     fitted = baselines_fitted(rows)
     criteria = {}
     for r in rows:
@@ -375,6 +380,41 @@ def compound_table(rows) -> list[str]:
         cells = [f"{g['exact_match']:.3f} ({g['records']})" if g["records"] else "-"
                  for g in (r["by_compound"]["same_part"], r["by_compound"]["other"])]
         lines.append(f"| {r['split']} | {r['method']} | {snr_cell(r)} | {cells[0]} | {cells[1]} |")
+    return lines
+
+
+def contribution_table(rows) -> list[str]:
+    """Lines of a table of the contribution MAE over compounds, by their interaction."""
+    rows = [r for r in rows if r.get("by_interaction")]
+    if not rows:
+        return []
+    lines = ["", f"| split | method | {snr_heading(rows)} | contribution MAE, compounds | "
+             "faults superposing (interaction < 0.1) | faults interacting |",
+             "|---|---|---:|---:|---:|---:|"]
+
+    def cell(group) -> str:
+        return f"{group['contribution_mae']:.3f} ({group['records']})" if group["records"] \
+            else "-"
+    for r in rows:
+        groups = r["by_interaction"]
+        lines.append(f"| {r['split']} | {r['method']} | {snr_cell(r)} | "
+                     f"{r['contribution_mae_compound']:.3f} | {cell(groups['superposing'])} | "
+                     f"{cell(groups['interacting'])} |")
+    return lines
+
+
+def calibration_table(rows) -> list[str]:
+    """Lines of a table of the CNN's calibration before and after temperature scaling."""
+    rows = [r for r in rows if r.get("calibration")]
+    if not rows:
+        return []
+    lines = ["", f"| split | method | {snr_heading(rows)} | ECE | ECE, temperature-scaled | "
+             "temperature | Brier | Brier, scaled |", "|---|---|---:|---:|---:|---:|---:|---:|"]
+    for r in rows:
+        c = r["calibration"]
+        lines.append(f"| {r['split']} | {r['method']} | {snr_cell(r)} | {c['ece']['before']:.3f} "
+                     f"| {c['ece']['after']:.3f} | {c['temperature']:.3g} | "
+                     f"{c['brier']['before']:.3f} | {c['brier']['after']:.3f} |")
     return lines
 
 

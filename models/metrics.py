@@ -29,7 +29,14 @@ def same_part_compound(kinds) -> np.ndarray:
                                  for a, b in SAME_PART_PAIRS])
 
 
-def evaluate(diagnosis: Diagnosis, kinds_true, contributions_true=None) -> dict:
+INTERACTING = 0.1
+"""The interaction (``labels/interaction``) from which a compound's faults count as
+interacting: more than a tenth of its fault response's energy is what the sum of the
+faults' own responses does not explain."""
+
+
+def evaluate(diagnosis: Diagnosis, kinds_true, contributions_true=None,
+             interaction=None) -> dict:
     """Exact-match accuracy of the compound type, macro-F1, per-kind scores, MAE.
 
     Parameters
@@ -41,6 +48,10 @@ def evaluate(diagnosis: Diagnosis, kinds_true, contributions_true=None) -> dict:
     contributions_true : array_like, optional
         (n, 6) true contributions; the MAE is over the kinds truly present, in
         the records that carry contribution labels (no NaN).
+    interaction : array_like, optional
+        (n,) each record's interaction residual (``labels/interaction``):
+        how much of a compound's fault response the sum of its faults' own
+        responses leaves unexplained, as a fraction of its energy.
 
     Returns
     -------
@@ -54,6 +65,12 @@ def evaluate(diagnosis: Diagnosis, kinds_true, contributions_true=None) -> dict:
         of records and the exact match among those holding a waviness and a
         spall of the same part (``same_part``, :func:`same_part_compound`) and
         among the others (``other``; exact match NaN where there are none).
+        ``contribution_mae_compound``: the MAE over the records of two faults or
+        more only, where a share is more than which kinds are present (a single
+        fault's is 1). With ``interaction``, ``by_interaction``: that MAE and
+        the number of such records where the faults superpose (interaction
+        below :data:`INTERACTING`) and where they interact (at or above it),
+        the error where shares cannot say all of the response.
     """
     truth = np.asarray(kinds_true).astype(bool)
     pred = np.asarray(diagnosis.kinds).astype(bool)
@@ -76,14 +93,30 @@ def evaluate(diagnosis: Diagnosis, kinds_true, contributions_true=None) -> dict:
                                  "exact_match": float(right[rows].mean()) if rows.any()
                                  else np.nan}
                           for name, rows in (("same_part", same_part), ("other", ~same_part))}
+    compound = truth.sum(axis=1) >= 2
+
+    def mae(rows) -> float:
+        if contributions_true is None:
+            return np.nan
+        c_true = np.asarray(contributions_true, float)
+        # Records without contribution labels (NaN, e.g. contributions: false) are left out.
+        mask = truth & np.isfinite(c_true).all(axis=1, keepdims=True) & rows[:, None]
+        if not mask.any():
+            return np.nan
+        return float(metrics.mean_absolute_error(
+            c_true[mask], np.asarray(diagnosis.contributions)[mask]))
+
     for key, rows in (("contribution_mae", np.ones_like(right)),
-                      ("contribution_mae_right", right), ("contribution_mae_wrong", ~right)):
-        out[key] = np.nan
-        if contributions_true is not None:
-            c_true = np.asarray(contributions_true, float)
-            # Records without contribution labels (NaN, e.g. contributions: false) are left out.
-            mask = truth & np.isfinite(c_true).all(axis=1, keepdims=True) & rows[:, None]
-            if mask.any():
-                out[key] = float(metrics.mean_absolute_error(
-                    c_true[mask], np.asarray(diagnosis.contributions)[mask]))
+                      ("contribution_mae_right", right), ("contribution_mae_wrong", ~right),
+                      ("contribution_mae_compound", compound)):
+        out[key] = mae(rows)
+    if interaction is not None:
+        interaction = np.asarray(interaction, float)
+        if interaction.shape != right.shape:
+            raise ValueError(f"interaction has shape {interaction.shape}: accepted "
+                             f"{right.shape}, one per record")
+        groups = (("superposing", compound & (interaction < INTERACTING)),
+                  ("interacting", compound & (interaction >= INTERACTING)))
+        out["by_interaction"] = {name: {"records": int(rows.sum()), "contribution_mae":
+                                        mae(rows)} for name, rows in groups}
     return out

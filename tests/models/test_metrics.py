@@ -1,6 +1,7 @@
 """The exact match split by same-part compounds (models.metrics)."""
 
 import numpy as np
+import pytest
 
 from models.base import Diagnosis
 from models.metrics import evaluate, same_part_compound
@@ -43,3 +44,33 @@ def test_the_exact_match_is_split_by_same_part_compound():
     none = evaluate(Diagnosis(pred[2:], pred[2:] * 1.0, pred[2:] * 1.0), truth[2:])
     assert none["by_compound"]["same_part"]["records"] == 0
     assert np.isnan(none["by_compound"]["same_part"]["exact_match"])
+
+
+def test_the_contribution_mae_of_compounds_is_split_by_their_interaction():
+    """Hand-computed: the MAE over compounds only (a single fault's share is 1 and says
+    nothing more than its presence), and over those whose faults superpose
+    (interaction < 0.1) and those that interact."""
+    truth = multi_hot(("distributed_inner", "localized_outer"),   # superposing
+                      ("distributed_outer", "localized_ball"),    # interacting
+                      ("localized_ball",))                        # a single fault
+    i, o = FAULT_KINDS.index("distributed_inner"), FAULT_KINDS.index("localized_outer")
+    do, b = FAULT_KINDS.index("distributed_outer"), FAULT_KINDS.index("localized_ball")
+    shares = np.zeros((3, 6))
+    shares[0, [i, o]] = [0.8, 0.2]
+    shares[1, [do, b]] = [0.5, 0.5]
+    shares[2, b] = 1.0
+    guess = shares.copy()
+    guess[0, [i, o]] = [0.7, 0.3]          # |0.1| twice
+    guess[1, [do, b]] = [0.9, 0.1]         # |0.4| twice
+    guess[2, b] = 1.0                      # 0
+    d = Diagnosis(kinds=truth, scores=truth * 0.9, contributions=guess)
+    out = evaluate(d, truth, shares, interaction=[0.02, 0.35, 0.0])
+    assert out["contribution_mae"] == pytest.approx((0.1 * 2 + 0.4 * 2 + 0) / 5)
+    assert out["contribution_mae_compound"] == pytest.approx(0.25)
+    assert out["by_interaction"]["superposing"] == {"records": 1,
+                                                    "contribution_mae": pytest.approx(0.1)}
+    assert out["by_interaction"]["interacting"] == {"records": 1,
+                                                    "contribution_mae": pytest.approx(0.4)}
+    assert "by_interaction" not in evaluate(d, truth, shares)
+    with pytest.raises(ValueError, match=r"interaction has shape \(2,\): accepted \(3,\)"):
+        evaluate(d, truth, shares, interaction=[0.0, 0.1])
