@@ -8,8 +8,8 @@ BIN := $(VENV)/bin
 # make test TORCH_SPEC="torch==2.13.0 --index-url https://download.pytorch.org/whl/cu126"
 TORCH_SPEC ?= torch==2.13.0
 STAMP := $(VENV)/.installed
-# The benchmark's reading of the CNN: each whole record at once, thresholds re-tuned on the
-# run's validation split read that way at 0 dB (docs/benchmark/README.md); contributions
+# The schema-1 benchmark's reading of the CNN: each whole record at once, thresholds re-tuned
+# on the run's validation split read that way at 0 dB (docs/benchmark/archive); contributions
 # scored against the seed paper's coherence share, the label of schema 1's figures.
 CNN_READING := --cnn-whole --cnn-tune-snr 0 --contribution-label coherence
 QUIET := executor.progress=false
@@ -17,7 +17,7 @@ QUIET_TRAIN := trainer.progress=false
 
 .DEFAULT_GOAL := help
 .PHONY: help env demo demo-sim test test-slow lint bench bench-projection bench-diagnosis \
-	archive-bench-20k archive-bench-long archive-bench-long-10k \
+	archive-bench-schema1 archive-bench-20k archive-bench-long archive-bench-long-10k \
 	archive-bench-without-same-part clean
 
 help:  ## this list
@@ -64,7 +64,29 @@ bench: env  ## speed benchmarks: simulation, batched integration, generation (do
 bench-projection: env  ## 10,000 records' time from 1,000, batched and single-record (~40 min, 2 cores)
 	$(BIN)/python benchmarks/generation_projection.py --records 1000 --batch 8 0
 
-bench-diagnosis: env  ## the benchmark of record: 10,000 records, CNN vs baselines (~3.5 h, 2 cores)
+# The benchmark of record (docs/benchmark/README.md): schema-2 records as the encoder
+# measures them, noise at each unit's healthy floor, split by unit; the CNN of two seeds and
+# split by operating condition, against the coherence, envelope and tree baselines.
+S2 := outputs/benchmark_schema2
+S2_READING := --data data/benchmark_schema2.h5 --split-by unit --measured --noise-on reference \
+	--coherence-orders dataset --methods cnn coherence envelope trees --cnn-whole --cnn-tune-snr 0
+
+bench-diagnosis: env  ## the benchmark of record: 10,000 schema-2 records, CNN x 2 seeds vs 3 baselines (~6 h, 2 cores)
+	$(BIN)/python -m datasets.generate dataset=benchmark_schema2 $(QUIET) \
+		hydra.run.dir=$(S2)/generate
+	$(BIN)/python train.py experiment=benchmark_schema2 $(QUIET_TRAIN)
+	$(BIN)/python train.py experiment=benchmark_schema2 seed=1 $(QUIET_TRAIN) \
+		hydra.run.dir=$(S2)/train_seed1
+	$(BIN)/python train.py experiment=benchmark_schema2_operating $(QUIET_TRAIN)
+	$(BIN)/python benchmarks/diagnosis.py $(S2_READING) --out $(S2)/diagnosis \
+		--cnn-checkpoint $(S2)/train/checkpoints/best.pt \
+		--cnn-operating-checkpoint $(S2)/train_operating/checkpoints/best.pt
+	$(BIN)/python benchmarks/diagnosis.py $(S2_READING) --out $(S2)/diagnosis_seed1 --seed 1 \
+		--cnn-checkpoint $(S2)/train_seed1/checkpoints/best.pt --no-operating-split
+	$(BIN)/python benchmarks/seed_spread.py --out $(S2)/seeds \
+		$(S2)/diagnosis/results.json $(S2)/diagnosis_seed1/results.json
+
+archive-bench-schema1: env  ## archived: the schema-1 benchmark of record, 10,000 records (~3.5 h)
 	$(BIN)/python -m datasets.generate dataset=benchmark $(QUIET) \
 		hydra.run.dir=outputs/benchmark/generate
 	$(BIN)/python train.py experiment=benchmark $(QUIET_TRAIN)

@@ -1,0 +1,62 @@
+"""benchmarks/seed_spread.py: a benchmark's rows over seeds, as mean and half-range."""
+
+import json
+import math
+
+import pytest
+
+from tests.conftest import load_benchmark
+
+KINDS = ("distributed_inner", "distributed_outer", "distributed_ball", "localized_inner",
+         "localized_outer", "localized_ball")
+
+
+def row(method, snr, exact, auroc, ece=None, mae=0.1):
+    return {"split": "unit", "method": method, "snr_db": snr, "noise_on": "reference",
+            "exact_match": exact, "macro_f1": exact, "contribution_mae": mae,
+            "contribution_mae_compound": 2 * mae, "seconds_per_record": 0.002, "n_test": 10,
+            "per_kind": {k: {"auroc": auroc} for k in KINDS},
+            "calibration": None if ece is None else {"ece": {"before": 0.2, "after": ece}}}
+
+
+def test_rows_join_over_seeds_as_mean_and_half_range(tmp_path):
+    spread = load_benchmark("seed_spread")
+    runs = [[row("cnn", math.inf, 0.90, 0.99, ece=0.03), row("trees", 0.0, 0.50, 0.80)],
+            [row("cnn", math.inf, 0.94, 0.97, ece=0.05), row("trees", 0.0, 0.40, 0.90)]]
+    rows = spread.spread_rows(runs)
+    cnn, trees = rows
+    assert cnn["exact_match"] == {"mean": pytest.approx(0.92), "spread": pytest.approx(0.02),
+                                  "values": [0.90, 0.94]}
+    assert cnn["mean_auroc"]["mean"] == pytest.approx(0.98)
+    assert cnn["ece_after"]["mean"] == pytest.approx(0.04)
+    assert math.isnan(trees["ece_after"]["mean"])
+    assert trees["exact_match"]["spread"] == pytest.approx(0.05)
+    operating = dict(row("cnn", math.inf, 0.6, 0.9), split="operating")  # one seed only
+    one = spread.spread_rows([runs[0] + [operating], runs[1]])[-1]
+    assert one["seeds"] == 1 and spread.cell(one["exact_match"]) == "0.600"
+    for k, rows_k in enumerate(runs):
+        (tmp_path / f"s{k}.json").write_text(json.dumps(rows_k))
+    out = tmp_path / "out"
+    assert spread.main([str(tmp_path / "s0.json"), str(tmp_path / "s1.json"),
+                        "--out", str(out)]) == 0
+    saved = json.loads((out / "results.json").read_text())
+    assert spread.table(saved) + "\n" == (out / "results.md").read_text()  # byte for byte
+    assert "| unit | cnn | clean | 0.920 ± 0.020 |" in (out / "results.md").read_text()
+    assert (out / "accuracy_vs_snr.png").stat().st_size > 0
+
+
+def test_runs_that_are_not_one_benchmark_are_refused(tmp_path, capsys):
+    spread = load_benchmark("seed_spread")
+    with pytest.raises(ValueError, match="1 run"):
+        spread.spread_rows([[row("cnn", 0.0, 0.9, 0.9)]])
+    with pytest.raises(ValueError, match="run 1 shares no row"):
+        spread.spread_rows([[row("cnn", 0.0, 0.9, 0.9)], [row("trees", 0.0, 0.9, 0.9)]])
+    other = row("cnn", 0.0, 0.9, 0.9)
+    other["noise_on"] = "record"
+    with pytest.raises(ValueError, match="set the noise on"):
+        spread.spread_rows([[row("cnn", 0.0, 0.9, 0.9)], [other]])
+    (tmp_path / "a.json").write_text(json.dumps([row("cnn", 0.0, 0.9, 0.9)]))
+    out = tmp_path / "out"
+    assert spread.main([str(tmp_path / "a.json"), str(tmp_path / "missing.json"),
+                        "--out", str(out)]) == 2
+    assert "seed_spread: error:" in capsys.readouterr().err and not out.exists()
