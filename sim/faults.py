@@ -53,10 +53,31 @@ def pack_faults(case) -> np.ndarray:
     """Faults of a case as a float array ``(n_faults, 8)``, columns :data:`FIELDS`."""
     if case is None or not case.faults:
         return np.zeros((0, len(FIELDS)))
-    br = case.bearing
     _, load_angle = planet_bearing_load(case)
+    return pack_fault_rows(case.faults, case.bearing, load_angle)
+
+
+def pack_fault_rows(faults, bearing, load_angle: float) -> np.ndarray:
+    """Faults on a bearing as a float array ``(n_faults, 8)``, columns :data:`FIELDS`.
+
+    Parameters
+    ----------
+    faults : sequence of sim.Fault
+        The faults (each row keeps its ``planet``).
+    bearing : sim.Bearing
+        Their bearing (the surfaces' radii and the ball's, for widths and depths).
+    load_angle : float
+        Centre of the static load zone in the bearing's axes [rad], from which race
+        spalls are placed (a ball spall is placed from the ball's outer-race contact).
+
+    Shared by the planet bearings (:func:`pack_faults`) and the test rig
+    (:mod:`sim.rig`).
+    """
+    if not faults:
+        return np.zeros((0, len(FIELDS)))
+    br = bearing
     rows = []
-    for fault in case.faults:
+    for fault in faults:
         code = FAULT_KINDS.index(fault.kind)
         if fault.distributed:
             rows.append([code, fault.planet, fault.order, fault.amplitude, 0, 0, 0, 0])

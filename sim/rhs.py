@@ -136,6 +136,45 @@ def spall_profile(offset, half_width, edge):
     return 1.0
 
 
+@numba.njit(cache=True, inline="always")
+def slipped_cage(drive, row, i, frac, cage, c0, s0):
+    """The cage angle [rad] turned by its slip xi, and its (cos, sin).
+
+    ``drive[row]`` holds xi [rad], ``drive[row + 1]`` and ``drive[row + 2]`` cos xi and
+    sin xi (:func:`sim.effects.drive_table`), read between samples i and i + 1 at
+    ``frac``; ``(c0, s0)`` are cos and sin of the unslipped ``cage``.
+    """
+    cx, sx = _row(drive, row + 1, i, frac), _row(drive, row + 2, i, frac)
+    return cage + _row(drive, row, i, frac), c0 * cx - s0 * sx, s0 * cx + c0 * sx
+
+
+@numba.njit(cache=True, inline="always")
+def ball_set_forces(dz, de, c, s, cs, ss, n_balls, stiffness, clearance, w, q_max):
+    """Hertzian contact force of a set of evenly spaced balls (B10, B11) [N].
+
+    The inner race sits at ``(dz, de)`` [m] from the outer race; ball 0 points along
+    ``(c, s)`` (cos and sin of its angle), each next ball ``step`` further, ``(cs, ss)``
+    its cos and sin. Ball j's deflection is ``(dz, de) . e_j - clearance + w[0, j]``
+    (``w`` the faults' terms, :func:`fault_deflections`) and its load
+    ``Q_j = stiffness max(delta_j, 0)^1.5``. Returns the force ``(fz, fe)`` the balls
+    exert on the outer race (the inner race gets its opposite) and the largest of
+    ``q_max`` and the balls' loads. Shared by the planet bearings and the test rig
+    (:mod:`sim.rig`).
+    """
+    fz = 0.0
+    fe = 0.0
+    for j in range(n_balls):
+        delta = dz * c + de * s - clearance + w[0, j]
+        if delta > 0.0:
+            load = stiffness * delta * math.sqrt(delta)
+            fz += load * c
+            fe += load * s
+            if load > q_max:
+                q_max = load
+        c, s = c * cs - s * ss, s * cs + c * ss
+    return fz, fe, q_max
+
+
 @numba.njit(cache=True)
 def fault_deflections(faults, b, planet, cage, step, t, planet_speed, ball_spin, w):
     """Add record b's faults' deflection terms of every ball of one bearing to ``w[b]`` [m].
@@ -328,23 +367,13 @@ def accelerations(t, q, v, a, k_ptr, k_idx, k_val, c_ptr, c_idx, c_val, force, m
             cage_p = cage
             c, s = c0, s0
             if has_drive and slip_row[p] >= 0:  # the cage turned by its slip xi
-                r = slip_row[p]
-                cage_p += _row(drive, r, di, dfrac)
-                cx, sx = _row(drive, r + 1, di, dfrac), _row(drive, r + 2, di, dfrac)
-                c, s = c0 * cx - s0 * sx, s0 * cx + c0 * sx
+                cage_p, c, s = slipped_cage(drive, slip_row[p], di, dfrac, cage, c0, s0)
             if not ball_terms:  # evenly spaced balls, the cage slipping or not
                 if has_fault:
                     fault_deflections(faults, 0, p, cage_p, step, t, planet_speed, ball_spin,
                                       work)
-                for j in range(n_balls):
-                    delta = dz * c + de * s - clearance + work[0, j]
-                    if delta > 0.0:
-                        load = stiffness * delta * math.sqrt(delta)
-                        fz += load * c
-                        fe += load * s
-                        if load > q_max:
-                            q_max = load
-                    c, s = c * cs - s * ss, s * cs + c * ss
+                fz, fe, q_max = ball_set_forces(dz, de, c, s, cs, ss, n_balls, stiffness,
+                                                clearance, work, q_max)
             else:  # balls off even spacing, or with waviness of their own
                 if has_fault:
                     fault_deflections_per_ball(faults, fault_start, fault_ball, 0, p,
