@@ -269,9 +269,10 @@ class RigCase:
     def from_dict(cls, data: Mapping) -> RigCase:
         """Build (and validate) a rig from a nested mapping such as a YAML file's.
 
-        ``bearing`` may name a bearing of :data:`sim.NAMED_BEARINGS` (``name``), its
-        other keys overriding that bearing's fields; ``resonances`` and ``faults``
-        are lists of mappings of :class:`Resonance`'s and :class:`sim.Fault`'s fields.
+        ``bearing`` may name a bearing of :data:`sim.NAMED_BEARINGS` (``name``,
+        ``cwru_6205_de`` if absent), its other keys overriding that bearing's fields;
+        ``resonances`` and ``faults`` are lists of mappings of :class:`Resonance`'s and
+        :class:`sim.Fault`'s fields.
         """
         data = dict(data)
         allowed = {f.name for f in fields(cls)}

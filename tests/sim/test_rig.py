@@ -230,6 +230,8 @@ def test_the_named_rigs_reuse_the_bearing_registry():
     with pytest.raises(ValueError, match="size"):
         mfpt.fault("localized_outer", "0.007in")
     assert sim.load_rig("mfpt", duration=0.5).case.duration == 0.5
+    faulty = CWRU.case.with_faults(CWRU.fault("localized_ball", "0.014in"))
+    assert sim.RigCase.from_dict(faulty.to_dict()) == faulty  # a record's parameters rebuild it
 
 
 @pytest.mark.parametrize("build, field", [
