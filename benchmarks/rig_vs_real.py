@@ -49,8 +49,9 @@ import json
 import math
 import sys
 import time
-from dataclasses import dataclass, replace
+from dataclasses import replace
 from pathlib import Path
+from typing import NamedTuple
 
 import numpy as np
 import scipy.stats
@@ -77,8 +78,7 @@ SHAFT_WEIGHT_RIG = "shaft_weight"
 """Load marker: the model needs a load > 0; the rig's shaft mass's weight is used."""
 
 
-@dataclass(frozen=True)
-class Spec:
+class Spec(NamedTuple):
     """One real recording and the rig condition simulated beside it.
 
     ``load`` is the radial load [N] where published, ``None`` for the rig's default
