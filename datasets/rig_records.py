@@ -51,6 +51,8 @@ CWRU_MIDDLE_SIZE = "0.014in"
 """The nominal spall of MFPT, whose size is not published (``realism=False``)."""
 SETTLE_TIME = 0.2
 """Simulated time dropped before each record [s]."""
+MAX_DRAWS = 5
+"""Draws of a record's case before a failure of the simulation is raised."""
 
 
 @dataclass(frozen=True)
@@ -215,12 +217,21 @@ def generate_record(rig: str, label: str, seed: int, index: int, *, realism: boo
     """One record: its case drawn (:func:`draw_case`), simulated, the sensor's additions
     and the user's speed reading drawn where ``realism``."""
     rng = record_rng(seed, rig, label, index)
-    case = draw_case(rig, label, rng, realism=realism, duration=duration, index=index)
-    x = sim.simulate_rig(case).housing_accel
-    extras = {}
+    for attempt in range(MAX_DRAWS):
+        case = draw_case(rig, label, rng, realism=realism, duration=duration, index=index)
+        try:
+            x = sim.simulate_rig(case).housing_accel
+            break
+        except (RuntimeError, sim.SimulationError):
+            # sim.bearing_load_distribution's root finder fails for a few draws (light
+            # load, small clearance, stiff contact); the record's own stream draws again.
+            if attempt == MAX_DRAWS - 1 or not realism:
+                raise
+    extras = {"draws": attempt + 1}
     shaft_hz = case.shaft_hz
     if realism:
-        x, extras = sensor_additions(rng, x, case.fs, case.shaft_hz, bool(case.faults))
+        x, added = sensor_additions(rng, x, case.fs, case.shaft_hz, bool(case.faults))
+        extras.update(added)
         error = float(rng.uniform(-0.005, 0.005))
         shaft_hz *= 1 + error
         extras["speed_error"] = error
