@@ -166,14 +166,15 @@ def methods(case, args, checkpoints=(), references: bool = False, orders=None):
     from models.envelope import EnvelopeDiagnoser
     from models.trees import TreeDiagnoser
 
-    if len(checkpoints) > 1:
-        cnn = CNNEnsemble([loaded_cnn(c, args) for c in checkpoints])
-    elif checkpoints:
-        cnn = loaded_cnn(checkpoints[0], args)
-    else:
-        cnn = CNNDiagnoser(window=args.window, hop=args.window // 2, epochs=args.epochs,
-                           seed=args.seed)
-    build = {"cnn": lambda: cnn,
+    def cnn():  # loaded only when asked for: the baselines may run beside its training
+        if len(checkpoints) > 1:
+            return CNNEnsemble([loaded_cnn(c, args) for c in checkpoints])
+        if checkpoints:
+            return loaded_cnn(checkpoints[0], args)
+        return CNNDiagnoser(window=args.window, hop=args.window // 2, epochs=args.epochs,
+                            seed=args.seed)
+
+    build = {"cnn": cnn,
              "coherence": lambda: CoherenceDiagnoser(
                  case, nperseg=args.nperseg, threshold=args.threshold, orders=orders,
                  record_references=references),

@@ -14,9 +14,12 @@ from tests.test_train import compose_train, schema2_dataset  # noqa: F401 - a fi
 def test_the_schema_2_benchmark_runs_with_every_method(schema2_dataset, tmp_path,  # noqa: F811
                                                        torch_one_thread):
     run = tmp_path / "run"
+    # The CNN reads each record against its own stored healthy reference, as the
+    # benchmark's recipe does (data=benchmark_schema2).
     train.train(compose_train(schema2_dataset, "data.split.by=unit", "model=wdcnn_small",
-                              "data.length=512", "trainer.max_epochs=1",
-                              "trainer.patience=null"), run)
+                              "data.length=512", "+data.record_spectrum={nfft:2048,bins:128}",
+                              "data.healthy_reference=stored", "data.measured=true",
+                              "trainer.max_epochs=1", "trainer.patience=null"), run)
     bench = load_benchmark("diagnosis")
     out = tmp_path / "bench"
     assert bench.main(["--data", str(schema2_dataset), "--out", str(out), "--split-by", "unit",
@@ -38,6 +41,29 @@ def test_the_schema_2_benchmark_runs_with_every_method(schema2_dataset, tmp_path
         assert report["temperature"] > 0 and 0 <= report["ece"]["after"] <= 1
     assert (out / "reliability_unit_0dB.png").is_file()
     assert all(r["calibration"] is None for r in rows if r["method"] != "cnn")
+
+    import h5py
+
+    test_ids = sorted(json.loads((run / "splits.json").read_text())["test"])
+    with h5py.File(schema2_dataset, "r") as f:
+        compounds = int((f["labels/kinds"][test_ids].sum(axis=1) >= 2).sum())
+    for row in rows:  # the contribution error over compounds, by their interaction
+        groups = row["by_interaction"]
+        assert groups["superposing"]["records"] + groups["interacting"]["records"] == compounds
+    assert "| split | method | SNR [dB] | contribution MAE, compounds |" in (
+        out / "results.md").read_text()
+
+    # The baselines run beside the CNN's training: its run's split, no checkpoint yet.
+    (run / "checkpoints/best.pt").rename(run / "checkpoints/elsewhere.pt")
+    beside = tmp_path / "beside"
+    assert bench.main(["--data", str(schema2_dataset), "--out", str(beside), "--split-by",
+                       "unit", "--cnn-checkpoint", str(run / "checkpoints/best.pt"),
+                       "--methods", "trees", "--noise-on", "reference", "--snr", "inf",
+                       "--measured", "--nperseg", "256", "--no-operating-split"]) == 0
+    trees = [r for r in rows if r["method"] == "trees"]
+    again = json.loads((beside / "results.json").read_text())
+    assert [r["exact_match"] for r in again] == [r["exact_match"] for r in trees
+                                                 if r["snr_db"] == float("inf")]
 
     # The orders the file draws reach the coherence baseline's signatures.
     assert bench.drawn_orders(schema2_dataset) == list(range(6, 13))
