@@ -63,15 +63,17 @@ def _log(msg: str) -> None:
 
 
 def simulate(n: int, seed: int, *, realism: bool, first_index: int, cache: Path | None,
-             tag: str, duration: float) -> list:
+             tag: str, duration: float, knocks: bool = True) -> list:
     """Simulated records, read from ``cache`` where it holds them."""
-    path = None if cache is None else cache / f"{tag}_{n}_{seed}_{first_index}_{duration}.pkl"
+    name = f"{tag}_{n}_{seed}_{first_index}_{duration}" + ("" if knocks or not realism
+                                                           else "_noknocks")
+    path = None if cache is None else cache / f"{name}.pkl"
     if path is not None and path.is_file():
         with open(path, "rb") as fh:
             return pickle.load(fh)
     t = time.time()
     records = rig_records.generate(n, seed, realism=realism, first_index=first_index,
-                                   duration=duration)
+                                   duration=duration, knocks=knocks)
     _log(f"{tag}: {len(records)} records in {time.time() - t:.0f} s")
     if path is not None:
         path.parent.mkdir(parents=True, exist_ok=True)
@@ -118,9 +120,9 @@ def select(train: list, val: list, seed: int) -> tuple[dict, list]:
 def train(args) -> tuple[RigClassifier, RigClassifier, dict]:
     cache = args.cache
     train_recs = simulate(args.n_train, args.seed, realism=True, first_index=0, cache=cache,
-                          tag="train", duration=args.duration)
+                          tag="train", duration=args.duration, knocks=args.knocks)
     val_recs = simulate(args.n_val, args.seed, realism=True, first_index=10_000, cache=cache,
-                        tag="val", duration=args.duration)
+                        tag="val", duration=args.duration, knocks=args.knocks)
     nominal = simulate(args.n_nominal, args.seed, realism=False, first_index=0, cache=cache,
                        tag="nominal", duration=args.duration)
     chosen, rows = select(train_recs, val_recs, args.seed)
@@ -134,13 +136,15 @@ def train(args) -> tuple[RigClassifier, RigClassifier, dict]:
     # speed per operating point, so its own ranges are narrower than the real files').
     flat.inputs_.fs_range, flat.inputs_.shaft_hz_range = (real.inputs_.fs_range,
                                                           real.inputs_.shaft_hz_range)
-    real.summary_.update(distribution="randomised (datasets.rig_records, realism=True)",
+    real.summary_.update(distribution="randomised (datasets.rig_records, realism=True, "
+                         f"knocks={args.knocks})",
                          seed=args.seed, n_per_class=args.n_train + args.n_val)
     flat.summary_.update(distribution="nominal (datasets.rig_records, realism=False)",
                          seed=args.seed, n_per_class=args.n_nominal)
     selection = {"chosen": chosen, "candidates": rows, "train_records": len(train_recs),
                  "validation_records": len(val_recs), "nominal_records": len(nominal),
-                 "record_duration_s": args.duration, "seed": args.seed}
+                 "record_duration_s": args.duration, "seed": args.seed,
+                 "knocks": args.knocks}
     return real, flat, selection
 
 
@@ -232,8 +236,8 @@ def figure(path: Path, results: dict) -> None:
     axes[0].axhline(100 * FLOOR, color="C3", lw=1, ls="--", label="floor (90 %)")
     axes[0].set_xticks(x, names, rotation=30, ha="right", fontsize=8)
     axes[0].set_ylabel("windows right [%]")
-    axes[0].set_ylim(0, 105)
-    axes[0].legend(fontsize=7, loc="lower left")
+    axes[0].set_ylim(0, 125)
+    axes[0].legend(fontsize=7, loc="upper center", ncol=3)
     axes[0].set_title("sim-trained classifier on real windows", fontsize=9)
     for ax, key in zip(axes[1:], ("randomised", "nominal"), strict=True):
         m = np.array(results[key]["confusion"])
@@ -267,6 +271,9 @@ def main(argv=None) -> int:
     ap.add_argument("--n-val", type=int, default=12)
     ap.add_argument("--n-nominal", type=int, default=12)
     ap.add_argument("--duration", type=float, default=2.0, help="simulated record [s]")
+    ap.add_argument("--no-knocks", dest="knocks", action="store_false",
+                    help="simulate without the machine's random impacts (the first, "
+                    "pre-registered model: docs/real_data/rig_classifier/v1)")
     args = ap.parse_args(argv)
     if args.train:  # simulation only: no real recording is read
         real, flat, selection = train(args)
@@ -280,7 +287,7 @@ def main(argv=None) -> int:
     real = RigClassifier.load(args.checkpoints / CHECKPOINT)
     flat = RigClassifier.load(args.checkpoints / NOMINAL)
     val = simulate(args.n_val, args.seed, realism=True, first_index=10_000,
-                   cache=args.cache, tag="val", duration=args.duration)
+                   cache=args.cache, tag="val", duration=args.duration, knocks=args.knocks)
     files = real_windows(args)
     results = {"source": "full recordings (--real)" if args.real else "tests/data excerpts",
                "window_s": real.window, "band_hz": real.band, "model": real.model,

@@ -13,8 +13,9 @@ Two distributions (docs/RIG_CLASSIFIER.md, "Training distribution"):
   the shaft's mass, the bearing's contact stiffness, clearance and damping, the speed
   within the rig's range and the error of the speed the user reads, the cage's slip,
   the spall's width, depth, edges and position, and what the accelerometer adds to the
-  bearing's own signal: shaft-harmonic and stray tones and broadband noise (white and
-  coloured) at a random level;
+  bearing's own signal: shaft-harmonic and stray tones, broadband noise (white and
+  coloured) at a random level and, unless ``knocks=False``, in most records the
+  machine's own random impacts (:func:`machine_knocks`);
 - ``realism=False`` is the nominal rig: the YAML file's case at each published
   operating point, published fault sizes (MFPT publishes none: the middle CWRU size),
   spalls at the load zone's centre, no slip, no added noise or tones, the speed known
@@ -208,14 +209,41 @@ def sensor_additions(rng: np.random.Generator, x: np.ndarray, fs: float, shaft_h
     mix = float(rng.uniform(0.0, 1.0))
     noise = math.sqrt(1 - mix) * white + math.sqrt(mix) * coloured
     out = x + tones + level * noise
-    return out, {"signal_to_noise": rms / level,
+    return out, {"signal_to_noise": rms / level, "noise_rms": level,
                  "coloured_share": mix, "stray_hz": stray, "band_centre_hz": centre}
 
 
+IMPULSE_CHANCE = 0.7
+"""Share of randomised records with machine knocks (:func:`machine_knocks`)."""
+
+
+def machine_knocks(rng: np.random.Generator, n: int, fs: float, level: float
+                   ) -> tuple[np.ndarray, dict]:
+    """Impacts that are not the bearing's: at random times (a Poisson process of 1-100
+    a second, log-uniform), of random amplitudes (1-30 times ``level``, log-uniform,
+    random sign), each ringing one random mode (500 Hz to 0.45 fs, damping ratio
+    0.02-0.1). A healthy machine knocks too (loose parts, the coupling, electrical
+    spikes): kurtosis alone does not tell a fault."""
+    rate = _log_uniform(rng, 1.0, 100.0)
+    count = int(rng.poisson(rate * n / fs))
+    train = np.zeros(n)
+    if count:
+        at = rng.integers(0, n, count)
+        np.add.at(train, at, rng.choice((-1.0, 1.0), count)
+                  * np.exp(rng.uniform(0.0, math.log(30.0), count)))
+    f = _log_uniform(rng, 500.0, 0.45 * fs)
+    zeta = float(rng.uniform(0.02, 0.1))
+    t = np.arange(int(min(n, math.ceil(5 * fs / (2 * math.pi * f * zeta))))) / fs
+    kernel = np.exp(-2 * math.pi * f * zeta * t) * np.sin(2 * math.pi * f * t)
+    out = level * scipy.signal.fftconvolve(train, kernel / np.abs(kernel).max())[:n]
+    return out, {"knock_rate": rate, "knocks": count, "knock_hz": f}
+
+
 def generate_record(rig: str, label: str, seed: int, index: int, *, realism: bool = True,
-                    duration: float = 2.0) -> RigRecord:
+                    duration: float = 2.0, knocks: bool = True) -> RigRecord:
     """One record: its case drawn (:func:`draw_case`), simulated, the sensor's additions
-    and the user's speed reading drawn where ``realism``."""
+    (with :func:`machine_knocks` in :data:`IMPULSE_CHANCE` of them, unless ``knocks`` is
+    False) and the user's speed reading drawn where ``realism``."""
     rng = record_rng(seed, rig, label, index)
     for attempt in range(MAX_DRAWS):
         case = draw_case(rig, label, rng, realism=realism, duration=duration, index=index)
@@ -232,6 +260,10 @@ def generate_record(rig: str, label: str, seed: int, index: int, *, realism: boo
     if realism:
         x, added = sensor_additions(rng, x, case.fs, case.shaft_hz, bool(case.faults))
         extras.update(added)
+        if knocks and rng.random() < IMPULSE_CHANCE:
+            k, added = machine_knocks(rng, x.size, case.fs, added["noise_rms"])
+            x = x + k
+            extras.update(added)
         error = float(rng.uniform(-0.005, 0.005))
         shaft_hz *= 1 + error
         extras["speed_error"] = error
@@ -240,7 +272,8 @@ def generate_record(rig: str, label: str, seed: int, index: int, *, realism: boo
 
 
 def generate(n_per_class: int, seed: int, *, rigs=RIGS, realism: bool = True,
-             duration: float = 2.0, first_index: int = 0, progress=None) -> list[RigRecord]:
+             duration: float = 2.0, first_index: int = 0, knocks: bool = True,
+             progress=None) -> list[RigRecord]:
     """``n_per_class`` records of every class on every rig, indices ``first_index``
     onwards (disjoint index ranges give disjoint records under one seed)."""
     if not (isinstance(n_per_class, int) and n_per_class >= 1):
@@ -250,7 +283,7 @@ def generate(n_per_class: int, seed: int, *, rigs=RIGS, realism: bool = True,
         for label in CLASSES:
             for i in range(first_index, first_index + n_per_class):
                 out.append(generate_record(rig, label, seed, i, realism=realism,
-                                           duration=duration))
+                                           duration=duration, knocks=knocks))
                 if progress is not None:
                     progress(len(out))
     return out
