@@ -266,7 +266,8 @@ def run_split(data, train, test, args, snrs, label, checkpoints=(), val=None, po
             diagnosis = method.predict(records)
             seconds = (time.perf_counter() - start) / max(len(test), 1)
             scores = evaluate(diagnosis, data["kinds"][test], data["contributions"][test],
-                              interaction=data["interaction"][test])
+                              interaction=(data["interaction"][test]
+                                           if "interaction" in data else None))
             calibration = None
             if name == "cnn" and checkpoints and val is not None and len(val) \
                     and not args.on_validation:
@@ -282,7 +283,7 @@ def run_split(data, train, test, args, snrs, label, checkpoints=(), val=None, po
                          "contribution_mae_right": scores["contribution_mae_right"],
                          "contribution_mae_wrong": scores["contribution_mae_wrong"],
                          "contribution_mae_compound": scores["contribution_mae_compound"],
-                         "by_interaction": scores["by_interaction"],
+                         "by_interaction": scores.get("by_interaction"),
                          "by_compound": scores["by_compound"],
                          "seconds_per_record": seconds, "n_test": int(len(test)),
                          "scored_on": "validation" if args.on_validation else "test",
