@@ -178,7 +178,8 @@ def build_data(cfg) -> dict:
                   samples_per_rev=int(data.samples_per_rev), scalars=_scalars(data),
                   record_spectrum=spectrum, healthy_reference=reference, noise_floor=floor,
                   snr_on="reference" if noise_on == "reference" else "record",
-                  measure=measured, contribution_label=label)
+                  measure=measured, contribution_label=label,
+                  cache_measured=_flag(data, "cache_measured"))
     seed = int(data.noise_seed)
     out = {"splits": splits, "paths": paths, "healthy_reference": reference}
     try:
@@ -266,9 +267,14 @@ def _contribution_label(data) -> str:
 
 def _measured(data) -> bool:
     """``data.measured`` checked: serve the encoder's measured IAS (absent: the true one)."""
-    value = data.get("measured", False)
+    return _flag(data, "measured")
+
+
+def _flag(data, name: str) -> bool:
+    """``data.<name>`` checked: true or false (absent: false)."""
+    value = data.get(name, False)
     if not isinstance(value, bool):
-        raise ConfigError(f"data.measured = {value!r}: accepted true or false")
+        raise ConfigError(f"data.{name} = {value!r}: accepted true or false")
     return value
 
 

@@ -155,6 +155,13 @@ class IASDataset(torch.utils.data.Dataset):
         ``dataset.encoder``) instead of the true IAS (the default).
     contribution_label : {"energy", "coherence"}
         Which contribution label items carry (:data:`CONTRIBUTION_LABELS`).
+    cache_measured : bool
+        With ``measure``, keep each record's (and reference's) measured IAS in
+        memory after its first read (float64, 8 bytes a sample: 1.3 GB for
+        10,000 records of 8192 samples with their references): the encoder is
+        deterministic and the noise comes after it, so every epoch after the
+        first skips it, about half of an item's cost. The items are the same.
+        Per process: DataLoader workers (restarted each epoch) do not keep it.
     order_domain : bool
         Resample each record to the carrier angle first (see the module
         docstring).
@@ -209,7 +216,7 @@ class IASDataset(torch.utils.data.Dataset):
                  scalars=(), record_spectrum: dict | None = None,
                  healthy_reference=None, return_dict: bool = True,
                  snr_on: str = "record", measure: bool = False,
-                 contribution_label: str = "energy"):
+                 contribution_label: str = "energy", cache_measured: bool = False):
         snr_db = check_snr(snr_db)
         if contribution_label not in CONTRIBUTION_LABELS:
             raise ValueError(f"contribution_label = {contribution_label!r}: accepted one of "
@@ -222,6 +229,10 @@ class IASDataset(torch.utils.data.Dataset):
                              "(both set the noise's power)")
         if not isinstance(measure, bool):
             raise ValueError(f"measure = {measure!r}: accepted true or false")
+        if not isinstance(cache_measured, bool):
+            raise ValueError(f"cache_measured = {cache_measured!r}: accepted true or false")
+        self.cache_measured = cache_measured
+        self._cache = {}  # (record, is its reference) -> the encoder's IAS, float64
         if isinstance(noise_seed, bool) or not isinstance(noise_seed, (int, np.integer)) \
                 or noise_seed < 0:
             raise ValueError(f"noise_seed = {noise_seed!r}: accepted an integer >= 0")
@@ -362,6 +373,7 @@ class IASDataset(torch.utils.data.Dataset):
         state = self.__dict__.copy()
         state["_files"] = [None] * len(self.paths)
         state["_pid"] = None
+        state["_cache"] = {}  # each process measures its own: not shipped to workers
         return state
 
     def __setstate__(self, state: dict) -> None:
@@ -406,9 +418,15 @@ class IASDataset(torch.utils.data.Dataset):
         """``x`` (the record's or its reference's true IAS) as the encoder measures it."""
         if not self.measure:
             return x
+        key = (int(record), seed is self.table.reference_encoder_seed)
+        if key in self._cache:
+            return self._cache[key]
         file, _ = self.table.locate([record])
-        return self._encoders[int(file[0])].measure(
+        out = self._encoders[int(file[0])].measure(
             x, self.fs, self.table.unit[record], self.table.nominal_speed[record], seed[record])
+        if self.cache_measured:  # the encoder is deterministic: noise comes after it
+            self._cache[key] = out
+        return out
 
     def measured(self, record: int) -> tuple[np.ndarray, np.ndarray]:
         """The clean IAS of a global record id and the IAS as measured (with ``measure``,

@@ -491,6 +491,22 @@ def test_a_run_read_against_each_records_stored_reference(schema2_dataset, tmp_p
     data = train.build_data(cfg)
     item = data["test"][0]
     assert item["record_spectrum"].shape == (2, 128)
+    # Caching the encoder's measured IAS serves the same items, noise and all.
+    reading = ("data.measured=true", "data.snr_db=[-10.0,40.0]", "data.split.by=unit",
+               "data.length=512", "+data.record_spectrum={nfft:2048,bins:128}",
+               "data.healthy_reference=stored")
+    plain = train.build_data(compose_train(schema2_dataset, *reading))
+    cached = train.build_data(compose_train(schema2_dataset, *reading,
+                                            "data.cache_measured=true"))
+    for epoch in (0, 1, 0):
+        plain["train"].set_epoch(epoch)
+        cached["train"].set_epoch(epoch)
+        for i in range(len(plain["train"])):
+            a, b = plain["train"][i], cached["train"][i]
+            for key in ("signal", "record_spectrum"):
+                assert torch.equal(a[key], b[key]), (epoch, i, key)
+    assert len(cached["train"]._cache) == 2 * len(cached["train"])  # records and references
+    assert not plain["train"]._cache
     train.train(cfg, tmp_path)
     best = tmp_path / "checkpoints" / "best.pt"
     meta = load_checkpoint(best)["meta"]

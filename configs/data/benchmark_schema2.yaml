@@ -15,6 +15,7 @@ paths: [data/benchmark_schema2.h5]
 split:
   by: unit
 measured: true
+cache_measured: true         # 1.3 GB for the 10,000 records: half an item's cost
 noise_on: reference
 healthy_reference: stored
 contribution_label: energy

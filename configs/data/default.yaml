@@ -24,6 +24,9 @@ noise_on: record             # what the SNRs are set on: record (each record's f
                              # reference (the record's stored healthy reference's: schema 2)
 measured: false              # true: the IAS the file's encoder measures (schema 2,
                              # datasets.measurement), not the true one
+cache_measured: false        # true: keep each record's measured IAS in memory after its
+                             # first epoch (8 bytes a sample, references too; about half
+                             # an item's cost after it; the same items)
 contribution_label: energy   # energy (each fault's energy share: schema 2's label) |
                              # coherence (the seed paper's share: schema 1's only one)
 order_domain: false          # angle-resample to samples_per_rev per carrier revolution
