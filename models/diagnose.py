@@ -31,8 +31,8 @@ from .diagnose_setup import Setup, setup
 from .line_test import ALPHA, PREWHITENING, analyse, check_band, choose_prewhitening
 from .recordings import InputError, Recording, read_recording
 
-__all__ = ["InputError", "Recording", "Setup", "diagnose_file", "format_report", "main",
-           "read_recording", "setup"]
+__all__ = ["InputError", "Recording", "Setup", "add_recording_arguments", "diagnose_file",
+           "format_report", "main", "read_recording", "setup"]
 
 
 def diagnose_file(path, *, variable=None, row=None, band=None, prewhiten=None, out=None,
@@ -134,13 +134,29 @@ def format_report(report: dict) -> str:
     return "\n".join(lines)
 
 
-def _parser() -> argparse.ArgumentParser:
-    ap = argparse.ArgumentParser(
-        prog="python -m models.diagnose",
-        description="Envelope diagnosis of a bearing recording: fault frequencies, cepstral "
-                    "prewhitening, each fault family's line over its background in the "
-                    "envelope spectrum and its verdict (see the module docstring for the "
-                    "thresholds).")
+def add_recording_arguments(ap: argparse.ArgumentParser, *, ias: bool = True
+                            ) -> argparse.ArgumentParser:
+    """Add the recording, sampling-rate, shaft-speed and bearing options to a parser.
+
+    The options :func:`read_recording` and :func:`models.diagnose_setup.setup` read,
+    shared by ``python -m models.diagnose`` and ``python -m models.predict``: the
+    positional ``file``, ``--variable``, ``--row``, ``--fs`` [Hz], one of
+    ``--shaft-hz`` [Hz], ``--shaft-rpm`` [rpm] (and ``--ias`` where ``ias``),
+    ``--bearing NAME`` or ``--balls``, ``--ball-d`` [m], ``--pitch-d`` [m],
+    ``--contact-deg`` [deg].
+
+    Parameters
+    ----------
+    ap : argparse.ArgumentParser
+        The parser, changed in place.
+    ias : bool
+        Add ``--ias`` (the signal is the reference shaft's IAS) to the speed options.
+
+    Returns
+    -------
+    argparse.ArgumentParser
+        ``ap``.
+    """
     ap.add_argument("file", help=".mat, .npy, .npz, .csv, or an HDF5 sim record / dataset")
     ap.add_argument("--variable", help="variable, struct field (struct.field), column or "
                                        "channel; default: the obvious one")
@@ -150,15 +166,27 @@ def _parser() -> argparse.ArgumentParser:
     speed = ap.add_mutually_exclusive_group()
     speed.add_argument("--shaft-hz", type=float, help="reference shaft speed [Hz]")
     speed.add_argument("--shaft-rpm", type=float, help="reference shaft speed [rpm]")
-    speed.add_argument("--ias", action="store_true",
-                       help="the signal is the reference shaft's IAS [rad/s]: speed from "
-                            "its mean, demodulated whole")
+    if ias:
+        speed.add_argument("--ias", action="store_true",
+                           help="the signal is the reference shaft's IAS [rad/s]: speed from "
+                                "its mean, demodulated whole")
     ap.add_argument("--bearing", help="named bearing (sim.bearings): "
                                       f"{', '.join(sorted(NAMED_BEARINGS))}")
     ap.add_argument("--balls", type=int, help="number of rolling elements")
     ap.add_argument("--ball-d", type=float, help="ball diameter [m]")
     ap.add_argument("--pitch-d", type=float, help="pitch diameter [m]")
     ap.add_argument("--contact-deg", type=float, help="contact angle [deg] (default 0)")
+    return ap
+
+
+def _parser() -> argparse.ArgumentParser:
+    ap = argparse.ArgumentParser(
+        prog="python -m models.diagnose",
+        description="Envelope diagnosis of a bearing recording: fault frequencies, cepstral "
+                    "prewhitening, each fault family's line over its background in the "
+                    "envelope spectrum and its verdict (see the module docstring for the "
+                    "thresholds).")
+    add_recording_arguments(ap)
     ap.add_argument("--turning", choices=TURNING,
                     help="which race turns at the shaft speed (default: the bearing's)")
     ap.add_argument("--outer-hz", type=float,
