@@ -133,7 +133,7 @@ def _sampling_rate(rec, fs) -> float:
 def _predict_rig(checkpoint, meta, rec, fs, options) -> dict:
     import sim
 
-    from .rig_classifier import CLASSES, FS_TOLERANCE, RigClassifier
+    from .rig_classifier import CLASSES, FS_TOLERANCE, GEOMETRY, RigClassifier, geometry
 
     if rec.quantity == "ias" or rec.case is not None:
         raise InputError(f"{rec.file}: {rec.variable} is "
@@ -160,13 +160,25 @@ def _predict_rig(checkpoint, meta, rec, fs, options) -> dict:
     bearing = b["name"] if b["name"] in sim.NAMED_BEARINGS else sim.Bearing(
         n_balls=int(b["n_balls"]), ball_diameter=b["ball_diameter_m"],
         pitch_diameter=b["pitch_diameter_m"], contact_angle_deg=b["contact_angle_deg"])
+    g = geometry(bearing)
+    if not any(all(math.isclose(g[k], trained[k], rel_tol=1e-6) for k in GEOMETRY)
+               for trained in meta["bearings"].values()):
+        raise InputError(f"bearing {b['name']} ({b['n_balls']} balls, d = "
+                         f"{b['ball_diameter_m'] * 1e3:.4g} mm, D = "
+                         f"{b['pitch_diameter_m'] * 1e3:.4g} mm, contact "
+                         f"{b['contact_angle_deg']:g} deg): accepted the geometry of a bearing "
+                         f"this rig classifier was trained for: {', '.join(meta['bearings'])} "
+                         "(--bearing NAME)")
     clf = RigClassifier.load(checkpoint)
     shaft_hz = float(su.shaft["hz"])
     try:
         trained_as = clf.check_inputs(rec.signal, fs, shaft_hz, bearing)
     except ValueError as exc:
         raise InputError(f"rig classifier: {exc}") from None
-    proba = clf.predict_proba(rec.signal, fs, shaft_hz, bearing)
+    from threadpoolctl import threadpool_limits
+
+    with threadpool_limits(1, "openmp"):  # a few windows: threads only contend (9 s, not 8 ms,
+        proba = clf.predict_proba(rec.signal, fs, shaft_hz, bearing)  # on a busy machine)
     labels = [CLASSES[i] for i in proba.argmax(axis=1)]
     shares = {c: labels.count(c) / len(labels) for c in CLASSES}
     verdict = max(CLASSES, key=lambda c: (shares[c], -CLASSES.index(c)))

@@ -1,0 +1,244 @@
+"""python -m models.predict: a recording diagnosed by a rig classifier or an IAS CNN
+checkpoint, the same per-window answers as the classifier's own calls, and bad input
+refused before any work (exit 2, one line naming it)."""
+
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+from threadpoolctl import threadpool_limits
+
+import train
+from datasets.labels import class_id, class_name
+from datasets.store import load_arrays
+from models import predict
+from models.base import Records
+from models.rig_classifier import CLASSES, RigClassifier
+from sim import FAULT_KINDS
+from tests.test_train import compose_train, schema2_dataset  # noqa: F401 - a fixture
+
+REPO = Path(__file__).resolve().parents[2]
+DATA = REPO / "tests" / "data"
+RIG = REPO / "docs" / "real_data" / "rig_classifier" / "rig_classifier.npz"
+
+
+def run(capsys, *argv) -> tuple[int, str, str]:
+    code = predict.main([str(a) for a in argv])
+    out, err = capsys.readouterr()
+    return code, out, err
+
+
+def refused(capsys, *argv) -> str:
+    code, out, err = run(capsys, *argv)
+    assert code == 2 and not out, (code, out)
+    lines = err.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("predict: error: "), err
+    return lines[0]
+
+
+# -- the rig classifier ----------------------------------------------------------------------
+
+@pytest.mark.parametrize("name, bearing, expected", [("cwru_130_de", "cwru_6205_de", "outer"),
+                                                     ("mfpt_inner", "mfpt", "inner")])
+def test_the_rig_classifier_gives_its_own_window_classes(capsys, name, bearing, expected):
+    path = DATA / f"{name}.npz"
+    code, out, _ = run(capsys, path, "--checkpoint", RIG, "--bearing", bearing, "--json")
+    assert code == 0
+    report = json.loads(out)
+    with np.load(path) as f:  # independently: the classifier on the file's own numbers
+        x, fs = f["signal"], float(f["fs"])
+        shaft_hz = float(f["shaft_hz"]) if "shaft_hz" in f.files else float(f["rpm"]) / 60
+    with threadpool_limits(1, "openmp"):
+        labels = list(RigClassifier.load(RIG).predict(x, fs, shaft_hz, bearing))
+    assert report["checkpoint"]["kind"] == "rig_classifier"
+    assert report["windows"]["count"] == len(labels) >= 2
+    assert report["per_window"]["class"] == labels
+    assert report["shares"] == {c: labels.count(c) / len(labels) for c in CLASSES}
+    majority = max(CLASSES, key=labels.count)
+    assert report["verdict"] == {"class": majority, "share": labels.count(majority) / len(labels)}
+    assert majority == expected  # the committed checkpoint on these excerpts
+
+
+def test_the_command_prints_the_rig_table():
+    out = subprocess.run([sys.executable, "-m", "models.predict",
+                          str(DATA / "cwru_130_de.npz"), "--checkpoint", str(RIG),
+                          "--bearing", "cwru_6205_de"], capture_output=True, text=True,
+                         cwd=REPO, check=True, env={**os.environ, "OMP_NUM_THREADS": "1"}
+                         ).stdout
+    assert "windows     5 of 12000 samples (1 s)" in out
+    assert "outer        1.00" in out and "verdict: outer (100% of the windows)" in out
+
+
+def test_the_rig_classifier_refuses_what_it_was_not_trained_for(capsys, tmp_path):
+    cwru = DATA / "cwru_130_de.npz"
+    line = refused(capsys, cwru, "--checkpoint", RIG, "--bearing", "cwru_6205_de",
+                   "--input-rpm", "600")
+    assert "--input-rpm: not read by this checkpoint, a rig classifier" in line
+    line = refused(capsys, cwru, "--checkpoint", RIG, "--bearing", "cwru_6205_de",
+                   "--variable", "nosuch")
+    assert "no variable 'nosuch' in the file: it holds" in line
+    line = refused(capsys, cwru, "--checkpoint", RIG, "--bearing", "cwru_6205_de",
+                   "--fs", "6000")
+    assert "fs = 6000 Hz (--fs or the file's): accepted 12000-48828 Hz" in line
+    line = refused(capsys, cwru, "--checkpoint", RIG, "--bearing", "cwru_6205_de",
+                   "--fs", "60000")
+    assert "fs = 60000 Hz (--fs or the file's): accepted 12000-48828 Hz" in line
+    line = refused(capsys, cwru, "--checkpoint", tmp_path / "none.npz",
+                   "--bearing", "cwru_6205_de")
+    assert "--checkpoint" in line and "none.npz: no such file" in line
+    line = refused(capsys, cwru, "--checkpoint", RIG, "--balls", "8", "--ball-d", "0.007",
+                   "--pitch-d", "0.04")
+    assert ("bearing custom (8 balls, d = 7 mm, D = 40 mm, contact 0 deg): accepted the "
+            "geometry of a bearing this rig classifier was trained for: cwru_6205_de, mfpt"
+            ) in line
+    line = refused(capsys, cwru, "--checkpoint", RIG, "--bearing", "planet_6305")
+    assert "bearing planet_6305: its outer race turns; accepted a bearing whose inner" in line
+    ias = tmp_path / "ias.npz"
+    np.savez(ias, signal=60 + np.sin(np.arange(24000)), fs=12000.0, rpm=1796.0,
+             quantity="ias")
+    line = refused(capsys, ias, "--checkpoint", RIG, "--bearing", "cwru_6205_de")
+    assert "signal is an IAS: accepted an accelerometer channel" in line
+
+    # A classifier of a band: a sampling rate below twice its top is refused.
+    rng = np.random.default_rng(0)
+    banded = RigClassifier(model="logistic", window=0.5, band=(1000.0, 5500.0))
+    n = len(feature_count_names(banded))
+    banded.fit_features(rng.standard_normal((40, n)), np.arange(40) % 4,
+                        bearings={"cwru_6205_de": None}, fs_range=(10000.0, 12000.0),
+                        shaft_hz_range=(28.0, 30.0))
+    path = banded.save(tmp_path / "banded.npz")
+    line = refused(capsys, cwru, "--checkpoint", path, "--bearing", "cwru_6205_de",
+                   "--fs", "10000")
+    assert ("fs = 10000 Hz (--fs or the file's) is too low for the rig classifier's band "
+            "1000-5500 Hz: accepted fs > 11000 Hz") in line
+    assert run(capsys, cwru, "--checkpoint", path, "--bearing", "cwru_6205_de")[0] == 0
+
+
+def feature_count_names(clf: RigClassifier) -> list[str]:
+    from models.rig_classifier import feature_names
+
+    return feature_names(clf.harmonics)
+
+
+# -- the IAS CNN -----------------------------------------------------------------------------
+
+@pytest.fixture(scope="module")
+def cnn_runs(schema2_dataset, tmp_path_factory, torch_one_thread):  # noqa: F811
+    """Two tiny networks of one epoch: plain, and read against each record's stored
+    healthy reference."""
+    common = ("data.split.by=unit", "model=wdcnn_small", "data.length=512",
+              "trainer.max_epochs=1", "trainer.patience=null")
+    plain = tmp_path_factory.mktemp("plain")
+    train.train(compose_train(schema2_dataset, *common), plain)
+    stored = tmp_path_factory.mktemp("stored")
+    train.train(compose_train(schema2_dataset, *common,
+                              "+data.record_spectrum={nfft:2048,bins:128}",
+                              "data.healthy_reference=stored"), stored)
+    return {"plain": plain / "checkpoints" / "best.pt",
+            "stored": stored / "checkpoints" / "best.pt"}
+
+
+@pytest.fixture(scope="module")
+def record(schema2_dataset, tmp_path_factory):  # noqa: F811
+    """Record 0 of the fixture and its stored healthy reference, as .npz files (rad/s)."""
+    arrays = load_arrays(schema2_dataset, rows=[0], references=True)
+    out = tmp_path_factory.mktemp("record")
+    fs = float(arrays["fs"])
+    np.savez(out / "record.npz", signal=arrays["signals"][0], fs=fs)
+    np.savez(out / "reference.npz", signal=arrays["references"][0], fs=fs)
+    return {"path": out / "record.npz", "reference": out / "reference.npz", "fs": fs,
+            "signal": arrays["signals"][0], "healthy": arrays["references"][0]}
+
+
+def check_verdicts(report, scores, thresholds):
+    present = scores > thresholds
+    for i, kind in enumerate(FAULT_KINDS):
+        entry = report["kinds"][kind]
+        assert entry["share"] == pytest.approx(present[:, i].mean(), abs=1e-12)
+        np.testing.assert_allclose(entry["mean_probability"], scores[:, i].mean(), rtol=1e-6)
+        assert entry["present"] == (present[:, i].mean() >= 0.5)
+    assert report["compound_type"] == class_name(class_id(
+        [k for k in FAULT_KINDS if report["kinds"][k]["present"]]))
+
+
+def test_the_ias_cnn_diagnoses_each_window_as_a_record(capsys, cnn_runs, record):
+    from models.cnn_diagnoser import CNNDiagnoser
+
+    ckpt = cnn_runs["plain"]
+    diag = CNNDiagnoser.from_checkpoint(ckpt, device="cpu")
+    x, fs = record["signal"], record["fs"]
+    # The default window: the network's input, 512 samples; the 2048-sample record gives 4.
+    code, out, _ = run(capsys, record["path"], "--checkpoint", ckpt, "--device", "cpu",
+                       "--json")
+    assert code == 0
+    report = json.loads(out)
+    assert report["checkpoint"]["kind"] == "ias_cnn"
+    assert report["windows"] == {"count": 4, "samples": 512, "duration_s": 512 / fs}
+    scores = diag.record_outputs(Records(x[:2048].reshape(4, 512), fs))[0]
+    np.testing.assert_allclose(report["per_window"]["probabilities"], scores, rtol=1e-5,
+                               atol=1e-7)
+    check_verdicts(report, scores, diag.thresholds_)
+    # The whole record as one window: the record's own outputs.
+    code, out, _ = run(capsys, record["path"], "--checkpoint", ckpt, "--device", "cpu",
+                       "--record-s", "0.4", "--json")
+    assert code == 0
+    report = json.loads(out)
+    assert report["windows"]["count"] == 1
+    scores = diag.record_outputs(Records(x[None], fs))[0]
+    np.testing.assert_allclose(report["per_window"]["probabilities"], scores, rtol=1e-5,
+                               atol=1e-7)
+    check_verdicts(report, scores, diag.thresholds_)
+    # The table.
+    code, out, _ = run(capsys, record["path"], "--checkpoint", ckpt, "--device", "cpu")
+    assert code == 0 and "compound type: " in out
+    assert all(kind in out for kind in FAULT_KINDS)
+
+
+def test_the_ias_cnn_refuses_other_inputs(capsys, cnn_runs, record, tmp_path):
+    ckpt, path = cnn_runs["plain"], record["path"]
+    line = refused(capsys, path, "--checkpoint", ckpt, "--bearing", "cwru_6205_de")
+    assert "--bearing: not read by this checkpoint, a planet-bearing IAS CNN" in line
+    line = refused(capsys, path, "--checkpoint", ckpt, "--shaft-rpm", "1796")
+    assert "--shaft-rpm: not read by this checkpoint" in line
+    line = refused(capsys, path, "--checkpoint", ckpt, "--input-rpm", "600")
+    assert "--input-rpm: not read by this IAS CNN" in line
+    line = refused(capsys, DATA / "cwru_130_de.npz", "--checkpoint", ckpt)
+    assert "is an acceleration (vibration) recording" in line and "5120 Hz" in line
+    other = tmp_path / "vibration.npz"  # not marked as such: its sampling rate is refused
+    with np.load(DATA / "cwru_130_de.npz") as f:
+        np.savez(other, signal=f["signal"], fs=f["fs"])
+    line = refused(capsys, other, "--checkpoint", ckpt)
+    assert "fs = 12000 Hz (the recording: --fs or the file's): accepted 5120 Hz" in line
+    line = refused(capsys, path, "--checkpoint", ckpt, "--variable", "nosuch")
+    assert "no variable 'nosuch'" in line
+    line = refused(capsys, path, "--checkpoint", ckpt, "--record-s", "0.05")
+    assert "--record-s 0.05" in line and "accepted >= 0.1 s" in line
+    fluctuation = tmp_path / "fluctuation.npz"
+    np.savez(fluctuation, signal=record["signal"] - record["signal"].mean(), fs=record["fs"])
+    line = refused(capsys, fluctuation, "--checkpoint", ckpt)
+    assert "accepted the carrier IAS itself, mean > 0 rad/s" in line
+
+
+def test_a_stored_reference_network_needs_the_units_healthy_recording(capsys, cnn_runs,
+                                                                     record):
+    from models.cnn_diagnoser import CNNDiagnoser
+
+    ckpt = cnn_runs["stored"]
+    line = refused(capsys, record["path"], "--checkpoint", ckpt)
+    assert "--reference: this IAS CNN reads the unit's own healthy IAS recording" in line
+    code, out, _ = run(capsys, record["path"], "--checkpoint", ckpt, "--device", "cpu",
+                       "--reference", record["reference"], "--record-s", "0.4", "--json")
+    assert code == 0
+    report = json.loads(out)
+    diag = CNNDiagnoser.from_checkpoint(ckpt, device="cpu")
+    scores = diag.record_outputs(Records(record["signal"][None], record["fs"],
+                                         references=record["healthy"][None]))[0]
+    np.testing.assert_allclose(report["per_window"]["probabilities"], scores, rtol=1e-5,
+                               atol=1e-7)
+    check_verdicts(report, scores, diag.thresholds_)
