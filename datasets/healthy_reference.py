@@ -154,10 +154,7 @@ class HealthyReference:
     samples_per_rev: int
 
     def __post_init__(self):
-        spec = check_record_spectrum(self.record_spectrum)
-        if spec is None:
-            raise ValueError("healthy_reference.record_spectrum = None: accepted a dict of "
-                             "nfft, bins, floor_db")
+        spec = _settle_settings(self)
         conditions = np.asarray(self.conditions, np.float64).reshape(-1, 2)
         spectra = np.asarray(self.spectra, np.float64)
         if spectra.shape != (conditions.shape[0], spec["bins"]):
@@ -165,9 +162,6 @@ class HealthyReference:
                              f"({conditions.shape[0]}, {spec['bins']}) (conditions, bins)")
         object.__setattr__(self, "conditions", conditions)
         object.__setattr__(self, "spectra", spectra)
-        object.__setattr__(self, "record_spectrum", spec)
-        object.__setattr__(self, "order_domain", bool(self.order_domain))
-        object.__setattr__(self, "samples_per_rev", int(self.samples_per_rev))
 
     @property
     def span_db(self) -> float:
@@ -209,11 +203,7 @@ class HealthyReference:
         :func:`datasets.features.record_log_spectrum` of ``x`` and its
         :meth:`residual`, from one periodogram.
         """
-        spec = self.record_spectrum
-        power, total = record_power(x, spec["nfft"], spec["bins"])
-        residual = self._scaled(_absolute_db(power, total, spec["floor_db"]), input_speed_rpm,
-                                load_torque)
-        return np.stack([relative_log_spectrum(power, total, spec["floor_db"]), residual])
+        return _spectrum_rows(x, self.record_spectrum, self.at(input_speed_rpm, load_torque))
 
     def _scaled(self, db, input_speed_rpm: float, load_torque: float) -> np.ndarray:
         out = (db - self.at(input_speed_rpm, load_torque)) / self.span_db
@@ -285,6 +275,29 @@ class HealthyReference:
                    samples_per_rev)
 
 
+def _settle_settings(reference) -> dict:
+    """Check and normalise a reference's ``record_spectrum``, ``order_domain`` and
+    ``samples_per_rev`` in place (a frozen dataclass); the checked spectrum settings."""
+    spec = check_record_spectrum(reference.record_spectrum)
+    if spec is None:
+        raise ValueError("healthy_reference.record_spectrum = None: accepted a dict of "
+                         "nfft, bins, floor_db")
+    object.__setattr__(reference, "record_spectrum", spec)
+    object.__setattr__(reference, "order_domain", bool(reference.order_domain))
+    object.__setattr__(reference, "samples_per_rev", int(reference.samples_per_rev))
+    return spec
+
+
+def _spectrum_rows(x, spec: dict, reference_db) -> np.ndarray:
+    """The two rows a network reads, float32 (2, bins): ``x``'s relative log spectrum and
+    its absolute one minus ``reference_db``, over |floor_db|, clipped to [-1, 1]."""
+    power, total = record_power(x, spec["nfft"], spec["bins"])
+    residual = (_absolute_db(power, total, spec["floor_db"]) - reference_db) \
+        / -spec["floor_db"]
+    return np.stack([relative_log_spectrum(power, total, spec["floor_db"]),
+                     np.clip(residual, -1.0, 1.0).astype(np.float32)])
+
+
 def _check_made_as(reference, record_spectrum, order_domain: bool, samples_per_rev: int
                    ) -> None:
     """Raise ValueError unless ``reference`` was made as these inputs are."""
@@ -332,13 +345,7 @@ class StoredReference:
     samples_per_rev: int
 
     def __post_init__(self):
-        spec = check_record_spectrum(self.record_spectrum)
-        if spec is None:
-            raise ValueError("healthy_reference.record_spectrum = None: accepted a dict of "
-                             "nfft, bins, floor_db")
-        object.__setattr__(self, "record_spectrum", spec)
-        object.__setattr__(self, "order_domain", bool(self.order_domain))
-        object.__setattr__(self, "samples_per_rev", int(self.samples_per_rev))
+        _settle_settings(self)
 
     @property
     def span_db(self) -> float:
@@ -354,12 +361,8 @@ class StoredReference:
         :func:`absolute_log_spectrum` minus the reference's, in units of
         :attr:`span_db`, clipped to [-1, 1], as :meth:`HealthyReference.rows`.
         """
-        spec = self.record_spectrum
-        power, total = record_power(x, spec["nfft"], spec["bins"])
-        residual = (_absolute_db(power, total, spec["floor_db"])
-                    - absolute_log_spectrum(reference, **spec)) / self.span_db
-        return np.stack([relative_log_spectrum(power, total, spec["floor_db"]),
-                         np.clip(residual, -1.0, 1.0).astype(np.float32)])
+        return _spectrum_rows(x, self.record_spectrum,
+                              absolute_log_spectrum(reference, **self.record_spectrum))
 
     def check_matches(self, record_spectrum, order_domain: bool, samples_per_rev: int) -> None:
         """Raise ValueError unless the reference is made as these inputs are."""
