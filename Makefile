@@ -69,7 +69,8 @@ bench-projection: env  ## 10,000 records' time from 1,000, batched and single-re
 # split by operating condition, against the coherence, envelope and tree baselines.
 S2 := outputs/benchmark_schema2
 S2_READING := --data data/benchmark_schema2.h5 --split-by unit --measured --noise-on reference \
-	--coherence-orders dataset --methods cnn coherence envelope trees --cnn-whole --cnn-tune-snr 0
+	--coherence-orders dataset --methods cnn coherence envelope trees --threshold accuracy \
+	--cnn-whole --cnn-tune-snr matched
 
 bench-diagnosis: env  ## the benchmark of record: 10,000 schema-2 records, CNN x 2 seeds vs 3 baselines (~6 h, 2 cores)
 	$(BIN)/python -m datasets.generate dataset=benchmark_schema2 $(QUIET) \

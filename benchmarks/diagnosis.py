@@ -19,8 +19,8 @@ fluctuation, :func:`datasets.features.add_noise`, seeded per record; with
 ``--noise-on healthy``, on the healthy gearbox's at the record's condition,
 :class:`datasets.noise_floor.NoiseFloor`: a sensor's floor, which does not
 grow with the faults),
-and on the records whose operating conditions lie above the training range
-(a split by operating condition; the methods are refitted on its training
+and, at the same SNRs, on the records whose operating conditions lie above the
+training range (a split by operating condition; the methods are refitted on its training
 part, or, with ``--cnn-operating-checkpoint``, the CNN is a ``train.py`` run
 split by operating condition, tested on that run's test split, and the
 baselines fit on its training and validation records). At each SNR the
@@ -73,6 +73,21 @@ def fluctuation_power(signals) -> np.ndarray:
     :func:`datasets.features.add_noise` sets the SNR on by default."""
     x = np.asarray(signals, dtype=float)
     return np.mean((x - x.mean(axis=-1, keepdims=True)) ** 2, axis=-1)
+
+
+MATCHED = "matched"
+"""``--cnn-tune-snr matched``: the CNN's thresholds re-tuned at each scored SNR."""
+
+
+def tune_snr(text: str):
+    """``--cnn-tune-snr``'s value: an SNR [dB] (``inf``: clean) or ``matched``."""
+    if text == MATCHED:
+        return MATCHED
+    try:
+        return float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(
+            f"{text!r}: accepted an SNR in dB (inf: clean) or 'matched'") from None
 
 
 def noisy(records: Records, snr_db: float, seed: int, ids, powers=None) -> Records:
@@ -224,13 +239,16 @@ def drawn_orders(path) -> list[int] | None:
     return list(range(int(low), int(high) + 1))
 
 
-def run_split(data, train, test, args, snrs, label, checkpoints=(), val=None, powers=None):
+def run_split(data, train, test, args, snrs, label, checkpoints=(), val=None, powers=None,
+              on_row=None):
     """Rows of every method on one split; ``checkpoints``: the CNN's (several: an
     ensemble); ``val``: the validation ids of their run, on which ``--cnn-tune-snr``
-    re-tunes the CNN's thresholds; ``powers``: every record's noise power
-    (``--noise-on healthy``), None: each record's own. With ``--baselines-fit
-    matched`` the baselines are fitted again at each SNR, on the fit records with
-    noise of another stream than the test's."""
+    re-tunes the CNN's thresholds (``matched``: again at each scored SNR);
+    ``powers``: every record's noise power (``--noise-on healthy``), None: each
+    record's own. With ``--baselines-fit matched`` the baselines are fitted again at
+    each SNR, on the fit records with noise of another stream than the test's.
+    ``on_row``: called with each row as it is scored (the run's results so far are
+    then on disk should it stop)."""
     rows = []
 
     def power(ids):
@@ -239,24 +257,33 @@ def run_split(data, train, test, args, snrs, label, checkpoints=(), val=None, po
     fit_records = Records.from_arrays(data, train)
     fit_labels = {"kinds": data["kinds"][train], "contributions": data["contributions"][train]}
     tune_on = val if checkpoints and args.cnn_tune_snr is not None else None
+    tune_matched = args.cnn_tune_snr == MATCHED
     tuned_on = ("fit" if not checkpoints else "train.py (validation crops)" if tune_on is None
+                else "validation at each row's SNR, read as scored" if tune_matched
                 else f"validation at {args.cnn_tune_snr} dB, read as scored")
     chosen = methods(data["base_case"], args, checkpoints, "references" in data,
                      data.get("orders"))
     for name, method in chosen.items():
         matched = name != "cnn" and args.baselines_fit == "matched"
-        if name == "cnn" and checkpoints:
-            if tune_on is not None:  # the validation split, noise of another stream than test's
-                tune_records = noisy(Records.from_arrays(data, tune_on), args.cnn_tune_snr,
-                                     args.seed + 2, tune_on, power(tune_on))
-                method.tune_thresholds(tune_records, {"kinds": data["kinds"][tune_on]},
-                                       args.threshold)
-                print(f"  {label:9s} cnn thresholds re-tuned on {len(tune_on)} validation "
-                      f"records at {args.cnn_tune_snr} dB: "
-                      + " ".join(f"{t:.3f}" for t in method.thresholds_), flush=True)
-        elif not matched:
+        tuned_at = None
+
+        def tune(snr):  # the validation split, noise of another stream than the test's
+            tune_records = noisy(Records.from_arrays(data, tune_on), snr, args.seed + 2,
+                                 tune_on, power(tune_on))
+            method.tune_thresholds(tune_records, {"kinds": data["kinds"][tune_on]},
+                                   args.threshold)
+            print(f"  {label:9s} cnn thresholds re-tuned on {len(tune_on)} validation "
+                  f"records at {snr} dB: " + " ".join(f"{t:.3f}" for t in method.thresholds_),
+                  flush=True)
+
+        if not (name == "cnn" and checkpoints) and not matched:
             method.fit(fit_records, fit_labels)
         for snr in snrs:
+            if name == "cnn" and tune_on is not None:
+                wanted = snr if tune_matched else args.cnn_tune_snr
+                if wanted != tuned_at:
+                    tune(wanted)
+                    tuned_at = wanted
             if matched:  # as a classical alarm is set on its own sensor's records
                 method.fit(noisy(fit_records, snr, args.seed + 3, train, power(train)),
                            fit_labels)
@@ -290,9 +317,12 @@ def run_split(data, train, test, args, snrs, label, checkpoints=(), val=None, po
                          "thresholds": ([float(t) for t in method.thresholds_]
                                         if name == "cnn" else None),
                          "thresholds_tuned_on": tuned_on if name == "cnn" else None,
+                         "thresholds_tuned_snr_db": tuned_at if name == "cnn" else None,
                          "cnn_networks": max(len(checkpoints), 1) if name == "cnn" else None,
                          "calibration": calibration,
                          "per_kind": scores["per_kind"]})
+            if on_row is not None:
+                on_row(rows[-1])
             print(f"  {label:9s} {name:9s} SNR {snr:>5}: exact {scores['exact_match']:.3f} "
                   f"macro-F1 {scores['macro_f1']:.3f} MAE {scores['contribution_mae']:.3f} "
                   f"{seconds * 1e3:.1f} ms/record", flush=True)
@@ -432,25 +462,33 @@ def baselines_fitted(rows) -> str | None:
 
 
 def figure(rows, path: Path) -> None:
+    """Exact match against SNR, one panel per split (dotted: clean)."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    fig, ax = plt.subplots(figsize=(6.5, 4))
-    for name in sorted({r["method"] for r in rows}):
-        pts = [(r["snr_db"], r["exact_match"]) for r in rows
-               if r["method"] == name and r["split"] != "operating"]
-        finite = sorted((s, a) for s, a in pts if not math.isinf(s))
-        clean = [a for s, a in pts if math.isinf(s)]
-        line, = ax.plot([s for s, _ in finite], [a for _, a in finite], "o-", label=name)
-        if clean:
-            ax.axhline(clean[0], color=line.get_color(), ls=":", lw=1)
-    ax.set_xlabel(f"{snr_heading(rows)} (dotted: clean)")
-    ax.set_ylabel("compound-type exact-match accuracy")
-    ax.set_ylim(0, 1.02)
-    ax.grid(alpha=0.3)
-    ax.legend()
+    splits = list(dict.fromkeys(r["split"] for r in rows)) or ["-"]
+    fig, axes = plt.subplots(1, len(splits), figsize=(6.5 * len(splits) ** 0.5 + 1, 4),
+                             sharey=True, squeeze=False)
+    for ax, split in zip(axes[0], splits, strict=True):
+        for name in sorted({r["method"] for r in rows}):
+            pts = [(r["snr_db"], r["exact_match"]) for r in rows
+                   if r["method"] == name and r["split"] == split]
+            if not pts:
+                continue
+            finite = sorted((s, a) for s, a in pts if not math.isinf(s))
+            clean = [a for s, a in pts if math.isinf(s)]
+            line, = ax.plot([s for s, _ in finite], [a for _, a in finite], "o-", label=name)
+            if clean:
+                ax.axhline(clean[0], color=line.get_color(), ls=":", lw=1)
+        ax.set_title(f"split by {'operating condition' if split == 'operating' else split}"
+                     if len(splits) > 1 else "")
+        ax.set_xlabel(f"{snr_heading(rows)} (dotted: clean)")
+        ax.grid(alpha=0.3)
+        ax.legend()
+    axes[0, 0].set_ylabel("compound-type exact-match accuracy")
+    axes[0, 0].set_ylim(0, 1.02)
     fig.tight_layout()
     fig.savefig(path, dpi=120)
     plt.close(fig)
@@ -477,11 +515,13 @@ def main(argv=None) -> int:
                         help="a checkpoint's CNN reads each whole record as one input (a "
                              "network that takes any length: a spectral branch with "
                              "spectrum_segment, e.g. model=wdcnn_welch)")
-    parser.add_argument("--cnn-tune-snr", type=float, default=None,
+    parser.add_argument("--cnn-tune-snr", type=tune_snr, default=None,
                         help="re-tune a checkpoint's CNN per-kind thresholds on its run's "
                              "validation split read as the benchmark reads it (--cnn-whole, "
-                             "--cnn-hop), with noise at this SNR [dB] (inf: clean); default: "
-                             "the thresholds train.py tuned on its validation crops")
+                             "--cnn-hop), with noise at this SNR [dB] (inf: clean), or "
+                             "'matched': again at each scored SNR, as the baselines are "
+                             "fitted; default: the thresholds train.py tuned on its "
+                             "validation crops")
     parser.add_argument("--methods", nargs="+",
                         choices=("cnn", "coherence", "envelope", "trees"),
                         default=["cnn", "coherence", "envelope"],
@@ -610,15 +650,19 @@ def main(argv=None) -> int:
     else:
         print(f"splits of the CNN's training run ({Path(args.cnn_checkpoint).parent.parent})")
     rows = []
+
+    def keep(row):  # the rows so far on disk: a run stopped midway keeps what it scored
+        rows.append(row)
+        (out / "results.json").write_text(json.dumps(rows, indent=1, default=str))
+
     if args.cnn_checkpoint or not args.on_validation:
         train, test = fit_and_score(split, args.on_validation)
         print(f"{len(data['index'])} records: {len(train)} train, {len(test)} "
               f"{'validation' if args.on_validation else 'test'}")
         record_cnn = [args.cnn_checkpoint, *args.cnn_ensemble_with] if args.cnn_checkpoint \
             else []
-        rows += run_split(data, train, test, args, args.snr, args.split_by, record_cnn,
-                          split["val"],
-                          powers)
+        run_split(data, train, test, args, args.snr, args.split_by, record_cnn, split["val"],
+                  powers, on_row=keep)
     if not args.no_operating_split and (args.cnn_operating_checkpoint
                                         or not args.on_validation):
         if by_op is None:
@@ -627,8 +671,8 @@ def main(argv=None) -> int:
         if len(test):
             operating_cnn = [args.cnn_operating_checkpoint] if args.cnn_operating_checkpoint \
                 else []
-            rows += run_split(data, train, test, args, [math.inf], "operating", operating_cnn,
-                              by_op["val"], powers)
+            run_split(data, train, test, args, args.snr, "operating", operating_cnn,
+                      by_op["val"], powers, on_row=keep)
     text = table(rows)
     (out / "results.md").write_text(text + "\n")
     (out / "results.json").write_text(json.dumps(rows, indent=1, default=str))

@@ -109,3 +109,17 @@ def test_the_encoder_measures_every_record_and_reference(schema2_dataset):  # no
         diff = data[key] - true[key]
         assert np.all(np.abs(diff).max(axis=1) > 0)
         assert np.abs(diff).mean() < 1e-2 * np.abs(true[key]).mean()
+
+
+def test_both_splits_are_scored_at_every_snr(schema2_dataset, tmp_path,  # noqa: F811
+                                             monkeypatch):
+    bench = load_benchmark("diagnosis")
+    scored = []
+
+    def spy(data, train, test, args, snrs, label, *more, **kw):
+        scored.append((label, list(snrs)))
+    monkeypatch.setattr(bench, "run_split", spy)
+    assert bench.main(["--data", str(schema2_dataset), "--out", str(tmp_path), "--split-by",
+                       "unit", "--methods", "trees", "--snr", "inf", "10", "0"]) == 0
+    assert scored == [("unit", [float("inf"), 10.0, 0.0]),
+                      ("operating", [float("inf"), 10.0, 0.0])]

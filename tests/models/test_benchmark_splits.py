@@ -241,3 +241,61 @@ def test_each_row_splits_its_exact_match_by_same_part_compound(monkeypatch):
     assert row["by_compound"]["same_part"] == {"records": 2, "exact_match": 0.0}
     assert row["by_compound"]["other"] == {"records": 6, "exact_match": 0.5}
     assert "| record | envelope | clean | 0.000 (2) | 0.500 (6) |" in bench.table([row])
+
+
+class _SpyCNN(_SpyBaseline):
+    """A checkpoint's CNN stand-in: keeps the validation records its thresholds were tuned
+    on, and their SNR, measured on the noise itself."""
+
+    def __init__(self):
+        super().__init__()
+        self.tuned_on = []
+        self.thresholds_ = np.full(6, 0.5)
+
+    def tune_thresholds(self, records, labels, criterion):
+        self.tuned_on.append(records.signals.copy())
+
+
+@pytest.mark.parametrize("tune", ["matched", 0.0])
+def test_the_cnn_thresholds_are_tuned_at_each_scored_snr_when_matched(monkeypatch, tune):
+    """matched: one tuning per scored SNR, on the validation records with noise at that
+    SNR; a number: one tuning at that SNR for every row."""
+    from types import SimpleNamespace
+
+    bench = load_benchmark("diagnosis")
+    spy = _SpyCNN()
+    monkeypatch.setattr(bench, "methods", lambda case, args, checkpoints=(), *more: {"cnn": spy})
+    data = _split_data(n=16)
+    train, val, test = np.arange(8), np.arange(8, 12), np.arange(12, 16)
+    args = SimpleNamespace(baselines_fit="matched", seed=0, cnn_tune_snr=tune,
+                           noise_on="record", on_validation=True, threshold="accuracy")
+    snrs = [np.inf, 10.0, 0.0]
+    seen = []
+    rows = bench.run_split(data, train, test, args, snrs, "unit", ["best.pt"], val,
+                           on_row=seen.append)
+    assert seen == rows and len(rows) == len(snrs)
+    clean = data["signals"][val]
+    fluct = clean - clean.mean(axis=1, keepdims=True)
+
+    def snr_of(tuned):
+        noise = tuned - clean
+        return np.inf if not noise.any() else 10 * np.log10(np.sum(fluct ** 2)
+                                                            / np.sum(noise ** 2))
+    expected = snrs if tune == "matched" else [tune]
+    assert len(spy.tuned_on) == len(expected)
+    for tuned, snr in zip(spy.tuned_on, expected, strict=True):
+        assert snr_of(tuned) == snr if np.isinf(snr) else abs(snr_of(tuned) - snr) < 0.5
+    assert [r["thresholds_tuned_snr_db"] for r in rows] == (
+        snrs if tune == "matched" else [tune] * 3)
+    assert rows[0]["thresholds_tuned_on"] == (
+        "validation at each row's SNR, read as scored" if tune == "matched"
+        else "validation at 0.0 dB, read as scored")
+
+
+def test_cnn_tune_snr_takes_a_number_or_matched(tmp_path, capsys):
+    bench = load_benchmark("diagnosis")
+    assert bench.tune_snr("matched") == "matched"
+    assert bench.tune_snr("inf") == np.inf and bench.tune_snr("-5") == -5.0
+    with pytest.raises(SystemExit):  # refused by argparse, before the data is read
+        bench.main(["--data", str(tmp_path / "d.h5"), "--cnn-tune-snr", "loud"])
+    assert "'loud': accepted an SNR in dB (inf: clean) or 'matched'" in capsys.readouterr().err
