@@ -66,3 +66,40 @@ def load_checkpoint(path) -> dict:
         raise ValueError(f"{path} is not a CNN checkpoint of format {CHECKPOINT_FORMAT!r} "
                          f"(found {found!r})")
     return state
+
+
+PUBLISHED_KEYS = ("format", "model", "meta", "config", "history", "best_epoch", "epoch")
+"""What :func:`publish_checkpoint` keeps: the network, what reads records for it, and the
+run's config and history (the optimizer's and the RNGs' states only serve a resumed run)."""
+
+
+def publish_checkpoint(source, destination) -> Path:
+    """A ``train.py`` checkpoint without its training state, for a user to run at once.
+
+    The network, ``meta``, the run's ``config`` and its history, about a third of
+    the size; a diagnoser reads it as it reads the original (``train.py`` cannot
+    resume from it). Written atomically.
+    """
+    state = load_checkpoint(source)
+    kept = {k: state[k] for k in PUBLISHED_KEYS if k in state and k != "format"}
+    return save_checkpoint(destination, kept)
+
+
+def main(argv=None) -> int:
+    """``python -m models.checkpoint SOURCE DESTINATION``: :func:`publish_checkpoint`."""
+    import argparse
+
+    parser = argparse.ArgumentParser(description=publish_checkpoint.__doc__.splitlines()[0])
+    parser.add_argument("source", help="a train.py run's checkpoint (best.pt)")
+    parser.add_argument("destination", help="the checkpoint to write")
+    args = parser.parse_args(argv)
+    try:
+        path = publish_checkpoint(args.source, args.destination)
+    except (FileNotFoundError, ValueError) as err:
+        parser.error(str(err))
+    print(f"{path}: {path.stat().st_size / 1e6:.1f} MB")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -288,6 +288,27 @@ def test_the_welch_network_trains_on_crops_and_reads_longer_records(learnable, t
     assert missed["records"] == plain["n_test"]
     assert missed["exact_match"] == pytest.approx(plain["exact_match"])
 
+    # The published checkpoint (no training state) scores as the run's own, from a run
+    # directory of its own that holds the run's splits.
+    from models import checkpoint
+
+    published = tmp_path / "published"
+    assert checkpoint.main([best, str(published / "checkpoints" / "best.pt")]) == 0
+    with pytest.raises(SystemExit):
+        checkpoint.main([str(tmp_path / "missing.pt"), str(tmp_path / "out.pt")])
+    assert not (tmp_path / "out.pt").exists()
+    (published / "splits.json").write_text((tmp_path / "splits.json").read_text())
+    kept = load_checkpoint(published / "checkpoints" / "best.pt")
+    assert "optimizer" not in kept and "rng" not in kept and kept["meta"] == load_checkpoint(
+        best)["meta"]
+    assert (published / "checkpoints" / "best.pt").stat().st_size < Path(best).stat().st_size
+    assert bench.main(["--data", str(learnable), "--out", str(out), "--methods", "cnn",
+                       "--cnn-checkpoint", str(published / "checkpoints" / "best.pt"),
+                       "--cnn-whole", "--snr", "inf", "--no-operating-split"]) == 0
+    again, = json.loads((out / "results.json").read_text())
+    assert (again["exact_match"], again["macro_f1"], again["contribution_mae"]) == (
+        plain["exact_match"], plain["macro_f1"], plain["contribution_mae"])
+
 
 def test_extra_inputs_train_and_the_diagnoser_reads_them_as_train_py_did(learnable, tmp_path):
     """data.scalars and data.record_spectrum: the network reads them (n_scalars,
