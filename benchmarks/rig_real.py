@@ -56,6 +56,10 @@ MODELS = ("logistic", "trees")
 TIE = 0.005
 """Validation accuracies within this of the best count as equal; the tie goes to the
 shorter window (more windows per recording), then the whole band, then logistic."""
+FALSE_ALARM_BUDGET = 0.1
+"""v3: the share of each rig's healthy validation windows a candidate may call faulty."""
+HEALTHY_WEIGHTS = tuple(2.0 ** k for k in range(21))
+"""v3: the weights on the healthy class's probability a candidate may take (1 to ~1e6)."""
 
 
 def _log(msg: str) -> None:
@@ -88,9 +92,28 @@ def balanced_accuracy(truth: np.ndarray, pred: np.ndarray, groups: np.ndarray) -
                           for g in np.unique(groups)]))
 
 
-def select(train: list, val: list, seed: int) -> tuple[dict, list]:
+def healthy_weight(proba: np.ndarray, truth: np.ndarray, rigs: np.ndarray,
+                   budget: float | None) -> tuple[float, bool]:
+    """The smallest of :data:`HEALTHY_WEIGHTS` with which at most ``budget`` of each rig's
+    healthy windows are called faulty, and whether one does (else the largest);
+    ``budget`` None: 1, the most probable class."""
+    if budget is None:
+        return 1.0, True
+    healthy = truth == CLASSES.index("healthy")
+    for w in HEALTHY_WEIGHTS:
+        pred = (proba * np.array([w, 1.0, 1.0, 1.0])).argmax(axis=1)
+        if all(np.mean(pred[healthy & (rigs == rig)] == 0) >= 1 - budget
+               for rig in np.unique(rigs[healthy])):
+            return w, True
+    return HEALTHY_WEIGHTS[-1], False
+
+
+def select(train: list, val: list, seed: int,
+           budget: float | None = FALSE_ALARM_BUDGET) -> tuple[dict, list]:
     """Every (window, band, model) fitted on ``train`` and scored on ``val``; the choice
-    (module constants WINDOWS, BANDS, MODELS, TIE)."""
+    (module constants WINDOWS, BANDS, MODELS, TIE). With a false-alarm ``budget`` (v3)
+    each candidate first takes its healthy weight (:func:`healthy_weight`) and is scored
+    with it; a candidate that meets the budget ranks above every one that does not."""
     rows = []
     for window in WINDOWS:
         for band in BANDS:
@@ -98,20 +121,26 @@ def select(train: list, val: list, seed: int) -> tuple[dict, list]:
             xt, yt, _ = base.record_features(train)
             xv, yv, ov = base.record_features(val)
             groups = np.array([f"{val[i].rig}/{val[i].label}" for i in ov])
+            rigs = np.array([val[i].rig for i in ov])
             for model in MODELS:
                 clf = RigClassifier(model=model, window=window, band=band, seed=seed)
                 clf.fit_features(xt, yt, bearings={r: None for r in rig_records.RIGS},
                                  fs_range=(1, 1e9), shaft_hz_range=(1e-3, 1e9))
-                pred = clf.estimator_.predict(xv)
+                proba = clf.estimator_.predict_proba(xv)
+                weight, met = healthy_weight(proba, yv, rigs, budget)
+                pred = (proba * np.array([weight, 1.0, 1.0, 1.0])).argmax(axis=1)
                 rows.append({"window_s": window, "band_hz": band, "model": model,
+                             "healthy_weight": weight, "budget_met": met,
                              "balanced_accuracy": balanced_accuracy(yv, pred, groups),
                              "per_group": {g: float(np.mean(pred[groups == g]
                                                             == yv[groups == g]))
                                            for g in np.unique(groups)}})
-                _log(f"window {window} band {band} {model}: "
+                _log(f"window {window} band {band} {model}: healthy weight {weight:g}"
+                     f"{'' if met else ' (budget missed)'}, "
                      f"{rows[-1]['balanced_accuracy']:.3f}")
-    best = max(r["balanced_accuracy"] for r in rows)
-    tied = [r for r in rows if r["balanced_accuracy"] >= best - TIE]
+    eligible = [r for r in rows if r["budget_met"]] or rows
+    best = max(r["balanced_accuracy"] for r in eligible)
+    tied = [r for r in eligible if r["balanced_accuracy"] >= best - TIE]
     chosen = min(tied, key=lambda r: (r["window_s"], r["band_hz"] is not None,
                                       MODELS.index(r["model"])))
     return chosen, rows
@@ -125,11 +154,12 @@ def train(args) -> tuple[RigClassifier, RigClassifier, dict]:
                         tag="val", duration=args.duration, knocks=args.knocks)
     nominal = simulate(args.n_nominal, args.seed, realism=False, first_index=0, cache=cache,
                        tag="nominal", duration=args.duration)
-    chosen, rows = select(train_recs, val_recs, args.seed)
+    chosen, rows = select(train_recs, val_recs, args.seed, args.false_alarm_budget)
     _log(f"chosen on simulated validation: {chosen['window_s']} s, band "
-         f"{chosen['band_hz']}, {chosen['model']}")
+         f"{chosen['band_hz']}, {chosen['model']}, healthy weight {chosen['healthy_weight']:g}")
     make = {"model": chosen["model"], "window": chosen["window_s"],
-            "band": chosen["band_hz"], "seed": args.seed}
+            "band": chosen["band_hz"], "seed": args.seed,
+            "class_weights": [chosen["healthy_weight"], 1.0, 1.0, 1.0]}
     real = RigClassifier(**make).fit(train_recs + val_recs)
     flat = RigClassifier(**make).fit(nominal)
     # The nominal classifier accepts what the randomised one does (its records hold one
@@ -144,7 +174,7 @@ def train(args) -> tuple[RigClassifier, RigClassifier, dict]:
     selection = {"chosen": chosen, "candidates": rows, "train_records": len(train_recs),
                  "validation_records": len(val_recs), "nominal_records": len(nominal),
                  "record_duration_s": args.duration, "seed": args.seed,
-                 "knocks": args.knocks}
+                 "knocks": args.knocks, "false_alarm_budget": args.false_alarm_budget}
     return real, flat, selection
 
 
@@ -274,7 +304,15 @@ def main(argv=None) -> int:
     ap.add_argument("--no-knocks", dest="knocks", action="store_false",
                     help="simulate without the machine's random impacts (the first, "
                     "pre-registered model: docs/real_data/rig_classifier/v1)")
+    ap.add_argument("--false-alarm-budget", type=float, default=FALSE_ALARM_BUDGET,
+                    help="share of each rig's healthy simulated validation windows a "
+                    "candidate may call faulty, met by a weight on the healthy class (v3)")
+    ap.add_argument("--no-false-alarm-budget", dest="false_alarm_budget",
+                    action="store_const", const=None,
+                    help="the most probable class, no budget (v1 and v2)")
     args = ap.parse_args(argv)
+    if args.false_alarm_budget is not None and not 0 <= args.false_alarm_budget < 1:
+        ap.error(f"--false-alarm-budget {args.false_alarm_budget}: accepted 0 <= budget < 1")
     if args.train:  # simulation only: no real recording is read
         real, flat, selection = train(args)
         args.checkpoints.mkdir(parents=True, exist_ok=True)

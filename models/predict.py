@@ -179,7 +179,7 @@ def _predict_rig(checkpoint, meta, rec, fs, options) -> dict:
 
     with threadpool_limits(1, "openmp"):  # a few windows: threads only contend (9 s, not 8 ms,
         proba = clf.predict_proba(rec.signal, fs, shaft_hz, bearing)  # on a busy machine)
-    labels = [CLASSES[i] for i in proba.argmax(axis=1)]
+    labels = [CLASSES[i] for i in clf.decide(proba)]
     shares = {c: labels.count(c) / len(labels) for c in CLASSES}
     verdict = max(CLASSES, key=lambda c: (shares[c], -CLASSES.index(c)))
     window = int(round(clf.window * fs))

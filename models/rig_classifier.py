@@ -150,10 +150,15 @@ class RigClassifier:
         Harmonics per family in the features.
     seed : int
         The trees' random state.
+    class_weights : sequence of float, optional
+        One positive weight per class of :data:`CLASSES`: a window's class is the
+        largest of its probabilities times these (:meth:`decide`); None: all 1, the
+        most probable class. A weight above 1 on ``healthy`` buys fewer false alarms
+        with fewer faults found.
     """
 
     def __init__(self, model: str = "trees", window: float = 0.5, band=None,
-                 harmonics: int = 4, seed: int = 0):
+                 harmonics: int = 4, seed: int = 0, class_weights=None):
         if model not in MODELS:
             raise ValueError(f"model = {model!r} is invalid: accepted one of {MODELS}")
         if not (isinstance(window, (int, float)) and window > 0):
@@ -163,6 +168,13 @@ class RigClassifier:
             if not 0 < lo < hi:
                 raise ValueError(f"band = {band!r} is invalid: accepted 0 < low < high [Hz]")
             band = (lo, hi)
+        weights = np.ones(len(CLASSES)) if class_weights is None else np.asarray(
+            class_weights, dtype=float)
+        if weights.shape != (len(CLASSES),) or not np.all(np.isfinite(weights)) \
+                or not np.all(weights > 0):
+            raise ValueError(f"class_weights = {class_weights!r} is invalid: accepted "
+                             f"{len(CLASSES)} finite weights > 0, one per class of {CLASSES}")
+        self.class_weights = weights
         self.model = model
         self.window = float(window)
         self.band = band
@@ -295,8 +307,13 @@ class RigClassifier:
             Naming the field (``fs``, ``shaft_hz``, ``bearing``, ``window``) where the
             input is not what the classifier was trained for.
         """
-        proba = self.predict_proba(x, fs, shaft_hz, bearing)
-        return np.array([CLASSES[i] for i in proba.argmax(axis=1)])
+        return np.array([CLASSES[i] for i in self.decide(
+            self.predict_proba(x, fs, shaft_hz, bearing))])
+
+    def decide(self, proba) -> np.ndarray:
+        """The class index of each row of probabilities: the largest weighted one
+        (``class_weights``; a tie goes to the earlier class)."""
+        return (np.asarray(proba) * self.class_weights).argmax(axis=1)
 
     # --- checkpoint -----------------------------------------------------------------
     def meta(self) -> dict:
@@ -309,6 +326,7 @@ class RigClassifier:
                 "harmonics": inputs.harmonics, "bearings": inputs.bearings,
                 "fs_range_hz": list(inputs.fs_range),
                 "shaft_hz_range": list(inputs.shaft_hz_range), "seed": self.seed,
+                "class_weights": self.class_weights.tolist(),
                 "sklearn": sklearn.__version__, "summary": self.summary_}
 
     def save(self, path) -> Path:
@@ -332,7 +350,8 @@ class RigClassifier:
             raise ValueError(f"{path}: format = {meta.get('format')!r}: accepted {FORMAT!r}")
         band = None if meta["band_hz"] is None else tuple(meta["band_hz"])
         out = cls(model=meta["model"], window=meta["window_s"], band=band,
-                  harmonics=meta["harmonics"], seed=meta["seed"])
+                  harmonics=meta["harmonics"], seed=meta["seed"],
+                  class_weights=meta.get("class_weights"))  # absent before v3: all 1
         out.estimator_ = pickle.load(io.BytesIO(data["estimator"].tobytes()))
         out.inputs_ = Inputs(window=meta["window_s"], band=band, harmonics=meta["harmonics"],
                              bearings=meta["bearings"], fs_range=tuple(meta["fs_range_hz"]),

@@ -84,3 +84,47 @@ def test_committed_checkpoint_records_its_inputs():
     assert clf.predict(r.signal, r.fs, r.shaft_hz, "mfpt").shape == (int(1.0 // clf.window),)
     with pytest.raises(ValueError, match="fs"):
         clf.predict(r.signal, 4000.0, r.shaft_hz, "mfpt")
+
+
+def test_class_weights_decide_and_survive_the_checkpoint(tiny, tmp_path):
+    clf, test = tiny
+    proba = np.array([[0.30, 0.70, 0.0, 0.0],   # healthy wins with weight 3 (0.9 > 0.7)
+                      [0.20, 0.80, 0.0, 0.0],   # 0.6 < 0.8: stays inner
+                      [0.25, 0.0, 0.75, 0.0]])  # 0.75 = 0.75: the tie goes to healthy
+    assert clf.decide(proba).tolist() == [1, 1, 2]
+    weighted = RigClassifier(model="logistic", window=0.25, class_weights=[3, 1, 1, 1])
+    assert weighted.decide(proba).tolist() == [0, 1, 0]
+    weighted.estimator_, weighted.inputs_ = clf.estimator_, clf.inputs_
+    back = RigClassifier.load(weighted.save(tmp_path / "w.npz"))
+    assert back.class_weights.tolist() == [3, 1, 1, 1]
+    r = test[0]
+    p = clf.predict_proba(r.signal, r.fs, r.shaft_hz, r.rig)
+    expected = [CLASSES[i] for i in (p * [3, 1, 1, 1]).argmax(axis=1)]
+    assert back.predict(r.signal, r.fs, r.shaft_hz, r.rig).tolist() == expected
+    for bad in ([1, 1, 1], [0, 1, 1, 1], [np.inf, 1, 1, 1]):
+        with pytest.raises(ValueError, match="class_weights"):
+            RigClassifier(class_weights=bad)
+
+
+def test_the_healthy_weight_is_the_smallest_that_meets_the_false_alarm_budget():
+    from tests.conftest import load_benchmark
+
+    rig_real = load_benchmark("rig_real")
+    # Ten healthy windows of one rig, each needing weight p_other / p_healthy to be
+    # called healthy: 1/9, 1, 3, 7, 15, 31, ... ; three fault windows beside them.
+    ratios = np.array([1 / 9, 0.5, 1.5, 3.5, 7.5, 15.5, 31.5, 63.5, 127.5, 1e9])
+    p_h = 1 / (1 + ratios)
+    proba = np.column_stack([p_h, 1 - p_h, np.zeros(10), np.zeros(10)])
+    proba = np.vstack([proba, [[0.1, 0.9, 0, 0]] * 3])
+    truth = np.array([0] * 10 + [1] * 3)
+    rigs = np.array(["a"] * 13)
+    # 90 % of 10 windows: 9 must be healthy: the ninth needs 127.5, so 128 (2 ** 7).
+    assert rig_real.healthy_weight(proba, truth, rigs, 0.1) == (128.0, True)
+    assert rig_real.healthy_weight(proba, truth, rigs, 0.5) == (8.0, True)
+    assert rig_real.healthy_weight(proba, truth, rigs, None) == (1.0, True)
+    # The last window needs 1e9, past the largest weight: the budget 0 is missed.
+    assert rig_real.healthy_weight(proba, truth, rigs, 0.0) == (2.0 ** 20, False)
+    # Every rig must meet it: a second rig whose healthy window needs 1e9 misses it.
+    two = np.vstack([proba, [[1e-9, 1 - 1e-9, 0, 0]]])
+    assert rig_real.healthy_weight(two, np.append(truth, 0), np.append(rigs, "b"), 0.1)[1] \
+        is False
