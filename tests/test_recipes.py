@@ -163,3 +163,30 @@ def test_the_long_records_recipe_fits_the_3_2_s_records():
     assert operating.data.split == compose_app(
         "train", "data=benchmark_reference_operating").data.split
     assert {**operating.data, "split": ten.data.split} == {**ten.data}
+
+
+PUBLISHED = Path(__file__).resolve().parents[1] / "docs/benchmark/schema2/cnn_unit_seed0"
+
+
+def test_the_published_schema2_checkpoint_is_the_recipe_of_record():
+    """The committed CNN behind the benchmark's seed-0 rows: trained by
+    experiment=benchmark_schema2 (its whole config as the recipe composes it today), split
+    by unit as its splits.json says, and loadable without its training state."""
+    import json
+
+    from omegaconf import OmegaConf
+
+    from models.checkpoint import load_checkpoint
+    from models.cnn_diagnoser import CNNDiagnoser
+
+    state = load_checkpoint(PUBLISHED / "checkpoints/best.pt")
+    assert "optimizer" not in state
+    recipe = OmegaConf.to_container(compose_app("train", "experiment=benchmark_schema2"),
+                                    resolve=True)
+    for section in ("data", "model", "optimizer", "seed"):
+        assert state["config"][section] == recipe[section], section
+    splits = json.loads((PUBLISHED / "splits.json").read_text())
+    assert splits["by"] == "unit" and splits["paths"] == ["data/benchmark_schema2.h5"]
+    assert (len(splits["train"]), len(splits["val"]), len(splits["test"])) == (7000, 1500, 1500)
+    diag = CNNDiagnoser.from_checkpoint(PUBLISHED / "checkpoints/best.pt", device="cpu")
+    assert diag.meta()["preprocess"]["healthy_reference"]["stored"]
