@@ -567,6 +567,9 @@ def main(argv=None) -> int:
     parser.add_argument("--nperseg", type=int, default=1024)
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--no-operating-split", action="store_true")
+    parser.add_argument("--operating-split-only", action="store_true",
+                        help="score the split by operating condition alone (its methods "
+                             "run apart from the first split's; merge_results.py joins them)")
     parser.add_argument("--coherence-orders", choices=("paper", "dataset"), default="paper",
                         help="the coherence baseline's waviness signatures: the seed paper's "
                              "order 8 alone (default, the benchmark of record's), or every "
@@ -586,6 +589,10 @@ def main(argv=None) -> int:
                                                               or args.cnn_operating_checkpoint)):
         parser.error(f"--cnn-hop {args.cnn_hop}: accepted an integer >= 1 [samples], with "
                      "--cnn-checkpoint or --cnn-operating-checkpoint")
+    if args.operating_split_only and (args.no_operating_split or args.cnn_checkpoint
+                                      or args.on_validation):
+        parser.error("--operating-split-only: accepted without --no-operating-split, "
+                     "--cnn-checkpoint and --on-validation (the first split's)")
     checkpoints = [c for c in (args.cnn_checkpoint, args.cnn_operating_checkpoint) if c]
     if args.on_validation and not checkpoints:
         parser.error("--on-validation: accepted with --cnn-checkpoint or "
@@ -655,7 +662,7 @@ def main(argv=None) -> int:
         rows.append(row)
         (out / "results.json").write_text(json.dumps(rows, indent=1, default=str))
 
-    if args.cnn_checkpoint or not args.on_validation:
+    if (args.cnn_checkpoint or not args.on_validation) and not args.operating_split_only:
         train, test = fit_and_score(split, args.on_validation)
         print(f"{len(data['index'])} records: {len(train)} train, {len(test)} "
               f"{'validation' if args.on_validation else 'test'}")

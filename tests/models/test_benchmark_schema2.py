@@ -123,3 +123,8 @@ def test_both_splits_are_scored_at_every_snr(schema2_dataset, tmp_path,  # noqa:
                        "unit", "--methods", "trees", "--snr", "inf", "10", "0"]) == 0
     assert scored == [("unit", [float("inf"), 10.0, 0.0]),
                       ("operating", [float("inf"), 10.0, 0.0])]
+    scored.clear()
+    assert bench.main(["--data", str(schema2_dataset), "--out", str(tmp_path), "--split-by",
+                       "unit", "--methods", "trees", "--snr", "inf", "--operating-split-only"]
+                      ) == 0
+    assert scored == [("operating", [float("inf")])]

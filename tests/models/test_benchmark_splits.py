@@ -299,3 +299,11 @@ def test_cnn_tune_snr_takes_a_number_or_matched(tmp_path, capsys):
     with pytest.raises(SystemExit):  # refused by argparse, before the data is read
         bench.main(["--data", str(tmp_path / "d.h5"), "--cnn-tune-snr", "loud"])
     assert "'loud': accepted an SNR in dB (inf: clean) or 'matched'" in capsys.readouterr().err
+
+
+def test_operating_split_only_refuses_the_first_splits_options(tmp_path, capsys):
+    bench = load_benchmark("diagnosis")
+    for extra in (["--no-operating-split"], ["--cnn-checkpoint", "best.pt"]):
+        with pytest.raises(SystemExit):  # refused before the data is read
+            bench.main(["--data", str(tmp_path / "d.h5"), "--operating-split-only", *extra])
+        assert "--operating-split-only: accepted without" in capsys.readouterr().err
