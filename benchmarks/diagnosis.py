@@ -486,7 +486,8 @@ def figure(rows, path: Path) -> None:
                      if len(splits) > 1 else "")
         ax.set_xlabel(f"{snr_heading(rows)} (dotted: clean)")
         ax.grid(alpha=0.3)
-        ax.legend()
+        if ax.get_legend_handles_labels()[0]:  # a run with no rows draws empty axes
+            ax.legend()
     axes[0, 0].set_ylabel("compound-type exact-match accuracy")
     axes[0, 0].set_ylim(0, 1.02)
     fig.tight_layout()
