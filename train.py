@@ -575,6 +575,7 @@ def _train(cfg, output_dir) -> dict:
         {"paths": [str(p) for p in data["paths"]], "by": str(cfg.data.split.by),
          **{k: v.tolist() for k, v in splits.items()}}))
     meta = {"net": net, "input_length": data["length"], "fs": data["train"].fs,
+            "record_samples": int(data["train"].table.n_samples),  # the records' length
             "thresholds": [float(cfg.model.threshold)] * 6,
             "preprocess": {"length": cfg.data.length, "window": cfg.data.window,
                            "hop": cfg.data.hop, "normalize": str(cfg.data.normalize),

@@ -240,11 +240,12 @@ def window_samples(meta: dict, fs: float, mean_speed: float, record_s=None) -> i
     Returns
     -------
     int
-        Without ``record_s``: the network's input length ``meta["input_length"]`` at
-        ``fs`` (the training records' length where the network was trained on whole
-        records, ``data.length=null``, the meta holding no other); for an order-domain
-        network, the time that many angle samples take at ``mean_speed``, times
-        :data:`ORDER_MARGIN`.
+        Without ``record_s``: the training records' length ``meta["record_samples"]``,
+        so that each window is read as those records were (its centre crop, its whole
+        spectrum). A checkpoint written before ``train.py`` recorded it holds no such length: then the
+        network's input length ``meta["input_length"]`` at ``fs``, or, for an
+        order-domain network, the time that many angle samples take at ``mean_speed``,
+        times :data:`ORDER_MARGIN`.
     """
     pre = meta["preprocess"]
     if record_s is not None:
@@ -252,6 +253,8 @@ def window_samples(meta: dict, fs: float, mean_speed: float, record_s=None) -> i
                 and record_s > 0):
             raise InputError(f"--record-s = {record_s!r}: accepted a finite duration > 0 s")
         return int(round(record_s * fs))
+    if meta.get("record_samples"):
+        return int(meta["record_samples"])
     n = int(meta["input_length"])
     if pre.get("order_domain"):
         revolutions = n / int(pre["samples_per_rev"])

@@ -19,6 +19,7 @@ from datasets.labels import class_id, class_name
 from datasets.store import load_arrays
 from models import predict
 from models.base import Records
+from models.checkpoint import load_checkpoint, save_checkpoint
 from models.rig_classifier import CLASSES, RigClassifier
 from sim import FAULT_KINDS
 from tests.test_train import compose_train, schema2_dataset  # noqa: F401 - a fixture
@@ -167,33 +168,39 @@ def check_verdicts(report, scores, thresholds):
         [k for k in FAULT_KINDS if report["kinds"][k]["present"]]))
 
 
-def test_the_ias_cnn_diagnoses_each_window_as_a_record(capsys, cnn_runs, record):
+def test_the_ias_cnn_diagnoses_each_window_as_a_record(capsys, cnn_runs, record, tmp_path):
     from models.cnn_diagnoser import CNNDiagnoser
 
     ckpt = cnn_runs["plain"]
     diag = CNNDiagnoser.from_checkpoint(ckpt, device="cpu")
     x, fs = record["signal"], record["fs"]
-    # The default window: the network's input, 512 samples; the 2048-sample record gives 4.
+    # The default window: the training records' length, 0.4 s, so the record is one
+    # window and its outputs are the record's own.
     code, out, _ = run(capsys, record["path"], "--checkpoint", ckpt, "--device", "cpu",
                        "--json")
     assert code == 0
     report = json.loads(out)
     assert report["checkpoint"]["kind"] == "ias_cnn"
-    assert report["windows"] == {"count": 4, "samples": 512, "duration_s": 512 / fs}
-    scores = diag.record_outputs(Records(x[:2048].reshape(4, 512), fs))[0]
-    np.testing.assert_allclose(report["per_window"]["probabilities"], scores, rtol=1e-5,
-                               atol=1e-7)
-    check_verdicts(report, scores, diag.thresholds_)
-    # The whole record as one window: the record's own outputs.
-    code, out, _ = run(capsys, record["path"], "--checkpoint", ckpt, "--device", "cpu",
-                       "--record-s", "0.4", "--json")
-    assert code == 0
-    report = json.loads(out)
-    assert report["windows"]["count"] == 1
+    assert report["windows"] == {"count": 1, "samples": 2048, "duration_s": 2048 / fs}
     scores = diag.record_outputs(Records(x[None], fs))[0]
     np.testing.assert_allclose(report["per_window"]["probabilities"], scores, rtol=1e-5,
                                atol=1e-7)
     check_verdicts(report, scores, diag.thresholds_)
+    # Windows of the network's input, 512 samples: the 2048-sample record gives 4; and a
+    # checkpoint holding no record length (an older one) takes that window.
+    quarters = diag.record_outputs(Records(x[:2048].reshape(4, 512), fs))[0]
+    old = tmp_path / "old.pt"
+    state = load_checkpoint(ckpt)
+    state["meta"] = {k: v for k, v in state["meta"].items() if k != "record_samples"}
+    save_checkpoint(old, {k: v for k, v in state.items() if k != "format"})
+    for argv in (("--checkpoint", ckpt, "--record-s", "0.1"), ("--checkpoint", old)):
+        code, out, _ = run(capsys, record["path"], *argv, "--device", "cpu", "--json")
+        assert code == 0
+        report = json.loads(out)
+        assert report["windows"] == {"count": 4, "samples": 512, "duration_s": 512 / fs}
+        np.testing.assert_allclose(report["per_window"]["probabilities"], quarters,
+                                   rtol=1e-5, atol=1e-7)
+        check_verdicts(report, quarters, diag.thresholds_)
     # The table.
     code, out, _ = run(capsys, record["path"], "--checkpoint", ckpt, "--device", "cpu")
     assert code == 0 and "compound type: " in out
