@@ -242,7 +242,7 @@ def window_samples(meta: dict, fs: float, mean_speed: float, record_s=None) -> i
     int
         Without ``record_s``: the training records' length ``meta["record_samples"]``,
         so that each window is read as those records were (its centre crop, its whole
-        spectrum). A checkpoint written before ``train.py`` recorded it holds no such length: then the
+        spectrum). A checkpoint written before ``train.py`` recorded that length: the
         network's input length ``meta["input_length"]`` at ``fs``, or, for an
         order-domain network, the time that many angle samples take at ``mean_speed``,
         times :data:`ORDER_MARGIN`.
