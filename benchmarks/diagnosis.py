@@ -263,26 +263,24 @@ def run_split(data, train, test, args, snrs, label, checkpoints=(), val=None, po
                 else f"validation at {args.cnn_tune_snr} dB, read as scored")
     chosen = methods(data["base_case"], args, checkpoints, "references" in data,
                      data.get("orders"))
+
+    def tune(cnn, snr):  # on the validation split, noise of another stream than the test's
+        tune_records = noisy(Records.from_arrays(data, tune_on), snr, args.seed + 2, tune_on,
+                             power(tune_on))
+        cnn.tune_thresholds(tune_records, {"kinds": data["kinds"][tune_on]}, args.threshold)
+        print(f"  {label:9s} cnn thresholds re-tuned on {len(tune_on)} validation records "
+              f"at {snr} dB: " + " ".join(f"{t:.3f}" for t in cnn.thresholds_), flush=True)
+
     for name, method in chosen.items():
         matched = name != "cnn" and args.baselines_fit == "matched"
         tuned_at = None
-
-        def tune(snr):  # the validation split, noise of another stream than the test's
-            tune_records = noisy(Records.from_arrays(data, tune_on), snr, args.seed + 2,
-                                 tune_on, power(tune_on))
-            method.tune_thresholds(tune_records, {"kinds": data["kinds"][tune_on]},
-                                   args.threshold)
-            print(f"  {label:9s} cnn thresholds re-tuned on {len(tune_on)} validation "
-                  f"records at {snr} dB: " + " ".join(f"{t:.3f}" for t in method.thresholds_),
-                  flush=True)
-
         if not (name == "cnn" and checkpoints) and not matched:
             method.fit(fit_records, fit_labels)
         for snr in snrs:
             if name == "cnn" and tune_on is not None:
                 wanted = snr if tune_matched else args.cnn_tune_snr
                 if wanted != tuned_at:
-                    tune(wanted)
+                    tune(method, wanted)
                     tuned_at = wanted
             if matched:  # as a classical alarm is set on its own sensor's records
                 method.fit(noisy(fit_records, snr, args.seed + 3, train, power(train)),
