@@ -92,6 +92,11 @@ def balanced_accuracy(truth: np.ndarray, pred: np.ndarray, groups: np.ndarray) -
                           for g in np.unique(groups)]))
 
 
+def class_weights(healthy: float) -> list[float]:
+    """``RigClassifier(class_weights=)`` with ``healthy`` on the healthy class, 1 elsewhere."""
+    return [healthy if c == "healthy" else 1.0 for c in CLASSES]
+
+
 def healthy_weight(proba: np.ndarray, truth: np.ndarray, rigs: np.ndarray,
                    budget: float | None) -> tuple[float, bool]:
     """The smallest of :data:`HEALTHY_WEIGHTS` with which at most ``budget`` of each rig's
@@ -101,7 +106,7 @@ def healthy_weight(proba: np.ndarray, truth: np.ndarray, rigs: np.ndarray,
         return 1.0, True
     healthy = truth == CLASSES.index("healthy")
     for w in HEALTHY_WEIGHTS:
-        pred = (proba * np.array([w, 1.0, 1.0, 1.0])).argmax(axis=1)
+        pred = (proba * class_weights(w)).argmax(axis=1)
         if all(np.mean(pred[healthy & (rigs == rig)] == 0) >= 1 - budget
                for rig in np.unique(rigs[healthy])):
             return w, True
@@ -128,7 +133,8 @@ def select(train: list, val: list, seed: int,
                                  fs_range=(1, 1e9), shaft_hz_range=(1e-3, 1e9))
                 proba = clf.estimator_.predict_proba(xv)
                 weight, met = healthy_weight(proba, yv, rigs, budget)
-                pred = (proba * np.array([weight, 1.0, 1.0, 1.0])).argmax(axis=1)
+                clf.class_weights = np.array(class_weights(weight))
+                pred = clf.decide(proba)
                 rows.append({"window_s": window, "band_hz": band, "model": model,
                              "healthy_weight": weight, "budget_met": met,
                              "balanced_accuracy": balanced_accuracy(yv, pred, groups),
@@ -159,7 +165,7 @@ def train(args) -> tuple[RigClassifier, RigClassifier, dict]:
          f"{chosen['band_hz']}, {chosen['model']}, healthy weight {chosen['healthy_weight']:g}")
     make = {"model": chosen["model"], "window": chosen["window_s"],
             "band": chosen["band_hz"], "seed": args.seed,
-            "class_weights": [chosen["healthy_weight"], 1.0, 1.0, 1.0]}
+            "class_weights": class_weights(chosen["healthy_weight"])}
     real = RigClassifier(**make).fit(train_recs + val_recs)
     flat = RigClassifier(**make).fit(nominal)
     # The nominal classifier accepts what the randomised one does (its records hold one

@@ -219,17 +219,24 @@ def _band(values):
 def main(argv=None) -> int:
     """Command-line entry point; returns the exit status."""
     args = _parser().parse_args(argv)
+    return report_or_refuse("diagnose", lambda: diagnose_file(
+        args.file, variable=args.variable, row=args.row, band=_band(args.band),
+        prewhiten=args.prewhiten, out=args.out, figure=not args.no_figure, fs=args.fs,
+        shaft_hz=args.shaft_hz, shaft_rpm=args.shaft_rpm, ias=args.ias,
+        bearing=args.bearing, balls=args.balls, ball_d=args.ball_d, pitch_d=args.pitch_d,
+        contact_deg=args.contact_deg, turning=args.turning, outer_hz=args.outer_hz),
+        args.json, format_report)
+
+
+def report_or_refuse(prog: str, make_report, as_json: bool, format_report) -> int:
+    """A command's report printed (JSON or ``format_report``'s text), exit status 0; or
+    bad input refused on one stderr line naming ``prog``, exit status 2."""
     try:
-        report = diagnose_file(
-            args.file, variable=args.variable, row=args.row, band=_band(args.band),
-            prewhiten=args.prewhiten, out=args.out, figure=not args.no_figure, fs=args.fs,
-            shaft_hz=args.shaft_hz, shaft_rpm=args.shaft_rpm, ias=args.ias,
-            bearing=args.bearing, balls=args.balls, ball_d=args.ball_d, pitch_d=args.pitch_d,
-            contact_deg=args.contact_deg, turning=args.turning, outer_hz=args.outer_hz)
+        report = make_report()
     except (InputError, ParameterError) as exc:
-        print(f"diagnose: error: {exc}", file=sys.stderr)
+        print(f"{prog}: error: {exc}", file=sys.stderr)
         return 2
-    print(json.dumps(report, indent=2) if args.json else format_report(report))
+    print(json.dumps(report, indent=2) if as_json else format_report(report))
     return 0
 
 

@@ -42,9 +42,8 @@ from pathlib import Path
 import numpy as np
 
 from sim import FAULT_KINDS
-from sim.parameters import ParameterError
 
-from .diagnose import add_recording_arguments
+from .diagnose import add_recording_arguments, report_or_refuse
 from .diagnose_setup import setup
 from .recordings import InputError, read_recording
 
@@ -483,18 +482,13 @@ def _parser() -> argparse.ArgumentParser:
 def main(argv=None) -> int:
     """Command-line entry point; returns the exit status."""
     args = _parser().parse_args(argv)
-    try:
-        report = predict_file(
-            args.file, args.checkpoint, variable=args.variable, row=args.row, fs=args.fs,
-            device=args.device, shaft_hz=args.shaft_hz, shaft_rpm=args.shaft_rpm,
-            bearing=args.bearing, balls=args.balls, ball_d=args.ball_d, pitch_d=args.pitch_d,
-            contact_deg=args.contact_deg, input_rpm=args.input_rpm,
-            load_torque=args.load_torque, reference=args.reference, record_s=args.record_s)
-    except (InputError, ParameterError) as exc:
-        print(f"predict: error: {exc}", file=sys.stderr)
-        return 2
-    print(json.dumps(report, indent=2) if args.json else format_report(report))
-    return 0
+    return report_or_refuse("predict", lambda: predict_file(
+        args.file, args.checkpoint, variable=args.variable, row=args.row, fs=args.fs,
+        device=args.device, shaft_hz=args.shaft_hz, shaft_rpm=args.shaft_rpm,
+        bearing=args.bearing, balls=args.balls, ball_d=args.ball_d, pitch_d=args.pitch_d,
+        contact_deg=args.contact_deg, input_rpm=args.input_rpm,
+        load_torque=args.load_torque, reference=args.reference, record_s=args.record_s),
+        args.json, format_report)
 
 
 if __name__ == "__main__":

@@ -78,18 +78,13 @@ def test_the_command_prints_the_rig_table():
 
 def test_the_rig_classifier_refuses_what_it_was_not_trained_for(capsys, tmp_path):
     cwru = DATA / "cwru_130_de.npz"
-    line = refused(capsys, cwru, "--checkpoint", RIG, "--bearing", "cwru_6205_de",
-                   "--input-rpm", "600")
-    assert "--input-rpm: not read by this checkpoint, a rig classifier" in line
-    line = refused(capsys, cwru, "--checkpoint", RIG, "--bearing", "cwru_6205_de",
-                   "--variable", "nosuch")
-    assert "no variable 'nosuch' in the file: it holds" in line
-    line = refused(capsys, cwru, "--checkpoint", RIG, "--bearing", "cwru_6205_de",
-                   "--fs", "6000")
-    assert "fs = 6000 Hz (--fs or the file's): accepted 12000-48828 Hz" in line
-    line = refused(capsys, cwru, "--checkpoint", RIG, "--bearing", "cwru_6205_de",
-                   "--fs", "60000")
-    assert "fs = 60000 Hz (--fs or the file's): accepted 12000-48828 Hz" in line
+    for extra, message in (
+            (("--input-rpm", "600"), "--input-rpm: not read by this checkpoint, a rig classifier"),
+            (("--variable", "nosuch"), "no variable 'nosuch' in the file: it holds"),
+            (("--fs", "6000"), "fs = 6000 Hz (--fs or the file's): accepted 12000-48828 Hz"),
+            (("--fs", "60000"), "fs = 60000 Hz (--fs or the file's): accepted 12000-48828 Hz")):
+        line = refused(capsys, cwru, "--checkpoint", RIG, "--bearing", "cwru_6205_de", *extra)
+        assert message in line
     line = refused(capsys, cwru, "--checkpoint", tmp_path / "none.npz",
                    "--bearing", "cwru_6205_de")
     assert "--checkpoint" in line and "none.npz: no such file" in line
