@@ -10,8 +10,8 @@ one seed only: its test speeds do not depend on the seed); its figures are
 given as the mean and the half-range, (max - min) / 2, over those seeds,
 beside their own values.
 Writes ``results.md``, ``results.json`` and ``accuracy_vs_snr.png`` (exact
-match against SNR, bars over the seeds) into ``--out``. Refused, before
-anything is written: fewer than two files, a file with none of the first's
+match against SNR, one panel per split, bars over the seeds) into ``--out``.
+Refused, before anything is written: fewer than two files, a file with none of the first's
 rows, and files whose rows set the noise on different powers.
 """
 
@@ -112,31 +112,36 @@ def table(rows) -> str:
     return "\n".join(lines)
 
 
-def figure(rows, path: Path, split: str) -> None:
-    """Exact match against SNR on one split, a bar over the seeds at each point."""
+def figure(rows, path: Path) -> None:
+    """Exact match against SNR, one panel per split, a bar over the seeds at each point."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    fig, ax = plt.subplots(figsize=(6.5, 4))
-    for name in dict.fromkeys(r["method"] for r in rows if r["split"] == split):
-        mine = [r for r in rows if r["method"] == name and r["split"] == split]
-        finite = sorted((r["snr_db"], r["exact_match"]) for r in mine
-                        if not math.isinf(r["snr_db"]))
-        clean = [r["exact_match"] for r in mine if math.isinf(r["snr_db"])]
-        bars = ax.errorbar([s for s, _ in finite], [f["mean"] for _, f in finite],
-                           yerr=[f["spread"] for _, f in finite], fmt="o-", capsize=3,
-                           label=name)
-        if clean:
-            ax.axhline(clean[0]["mean"], color=bars.lines[0].get_color(), ls=":", lw=1)
-    ax.set_xlabel(f"{snr_heading(rows)} (dotted: clean)")
-    ax.set_ylabel("compound-type exact match")
-    seeds = max(r["seeds"] for r in rows if r["split"] == split)
-    ax.set_title(f"{split} split, mean and half-range over {seeds} seeds")
-    ax.set_ylim(0, 1.02)
-    ax.grid(alpha=0.3)
-    ax.legend()
+    splits = list(dict.fromkeys(r["split"] for r in rows))
+    fig, axes = plt.subplots(1, len(splits), figsize=(6.5 * len(splits) ** 0.5 + 1, 4),
+                             sharey=True, squeeze=False)
+    for ax, split in zip(axes[0], splits, strict=True):
+        for name in dict.fromkeys(r["method"] for r in rows if r["split"] == split):
+            mine = [r for r in rows if r["method"] == name and r["split"] == split]
+            finite = sorted(((r["snr_db"], r["exact_match"]) for r in mine
+                             if not math.isinf(r["snr_db"])), key=lambda p: p[0])
+            clean = [r["exact_match"] for r in mine if math.isinf(r["snr_db"])]
+            bars = ax.errorbar([s for s, _ in finite], [f["mean"] for _, f in finite],
+                               yerr=[f["spread"] for _, f in finite], fmt="o-", capsize=3,
+                               label=name)
+            if clean:
+                ax.axhline(clean[0]["mean"], color=bars.lines[0].get_color(), ls=":", lw=1)
+        seeds = max(r["seeds"] for r in rows if r["split"] == split)
+        where = "operating condition" if split == "operating" else split
+        ax.set_title(f"split by {where}, " + (f"mean and half-range over {seeds} seeds"
+                                              if seeds > 1 else "one seed"))
+        ax.set_xlabel(f"{snr_heading(rows)} (dotted: clean)")
+        ax.grid(alpha=0.3)
+        ax.legend()
+    axes[0, 0].set_ylabel("compound-type exact match")
+    axes[0, 0].set_ylim(0, 1.02)
     fig.tight_layout()
     fig.savefig(path, dpi=120)
     plt.close(fig)
@@ -157,8 +162,7 @@ def main(argv=None) -> int:
     (out / "results.json").write_text(json.dumps(rows, indent=1) + "\n")
     text = table(rows)
     (out / "results.md").write_text(text + "\n")
-    split = next((r["split"] for r in rows if r["split"] != "operating"), rows[0]["split"])
-    figure(rows, out / "accuracy_vs_snr.png", split)
+    figure(rows, out / "accuracy_vs_snr.png")
     print(text)
     return 0
 

@@ -34,7 +34,7 @@ def test_rows_join_over_seeds_as_mean_and_half_range(tmp_path):
     operating = dict(row("cnn", math.inf, 0.6, 0.9), split="operating")  # one seed only
     one = spread.spread_rows([runs[0] + [operating], runs[1]])[-1]
     assert one["seeds"] == 1 and spread.cell(one["exact_match"]) == "0.600"
-    for k, rows_k in enumerate(runs):
+    for k, rows_k in enumerate([runs[0] + [operating], runs[1]]):
         (tmp_path / f"s{k}.json").write_text(json.dumps(rows_k))
     out = tmp_path / "out"
     assert spread.main([str(tmp_path / "s0.json"), str(tmp_path / "s1.json"),
@@ -42,7 +42,10 @@ def test_rows_join_over_seeds_as_mean_and_half_range(tmp_path):
     saved = json.loads((out / "results.json").read_text())
     assert spread.table(saved) + "\n" == (out / "results.md").read_text()  # byte for byte
     assert "| unit | cnn | clean | 0.920 ± 0.020 |" in (out / "results.md").read_text()
-    assert (out / "accuracy_vs_snr.png").stat().st_size > 0
+    assert "| operating | cnn | clean | 0.600 |" in (out / "results.md").read_text()
+    from matplotlib.image import imread
+    height, width = imread(out / "accuracy_vs_snr.png").shape[:2]
+    assert width > 1.3 * 6.5 * 120 > height  # two panels side by side, one per split
 
 
 def test_runs_that_are_not_one_benchmark_are_refused(tmp_path, capsys):
