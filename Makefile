@@ -72,20 +72,27 @@ S2_READING := --data data/benchmark_schema2.h5 --split-by unit --measured --nois
 	--coherence-orders dataset --methods cnn coherence envelope trees --threshold accuracy \
 	--cnn-whole --cnn-tune-snr matched
 
-bench-diagnosis: env  ## the benchmark of record: 10,000 schema-2 records, CNN x 2 seeds vs 3 baselines (~6 h, 2 cores)
+bench-diagnosis: env  ## the benchmark of record: 10,000 schema-2 records, CNN x 2 seeds vs 3 baselines (~7 h, 2 cores)
 	$(BIN)/python -m datasets.generate dataset=benchmark_schema2 $(QUIET) \
 		hydra.run.dir=$(S2)/generate
 	$(BIN)/python train.py experiment=benchmark_schema2 $(QUIET_TRAIN)
 	$(BIN)/python train.py experiment=benchmark_schema2 seed=1 $(QUIET_TRAIN) \
 		hydra.run.dir=$(S2)/train_seed1
 	$(BIN)/python train.py experiment=benchmark_schema2_operating $(QUIET_TRAIN)
+	$(BIN)/python train.py experiment=benchmark_schema2_operating seed=1 $(QUIET_TRAIN) \
+		hydra.run.dir=$(S2)/train_operating_seed1
 	$(BIN)/python benchmarks/diagnosis.py $(S2_READING) --out $(S2)/diagnosis \
 		--cnn-checkpoint $(S2)/train/checkpoints/best.pt \
 		--cnn-operating-checkpoint $(S2)/train_operating/checkpoints/best.pt
 	$(BIN)/python benchmarks/diagnosis.py $(S2_READING) --out $(S2)/diagnosis_seed1 --seed 1 \
 		--cnn-checkpoint $(S2)/train_seed1/checkpoints/best.pt --no-operating-split
+	$(BIN)/python benchmarks/diagnosis.py $(S2_READING) --out $(S2)/diagnosis_seed1_operating \
+		--seed 1 --methods cnn --operating-split-only \
+		--cnn-operating-checkpoint $(S2)/train_operating_seed1/checkpoints/best.pt
+	$(BIN)/python benchmarks/merge_results.py --out $(S2)/seed1 \
+		$(S2)/diagnosis_seed1/results.json $(S2)/diagnosis_seed1_operating/results.json
 	$(BIN)/python benchmarks/seed_spread.py --out $(S2)/seeds \
-		$(S2)/diagnosis/results.json $(S2)/diagnosis_seed1/results.json
+		$(S2)/diagnosis/results.json $(S2)/seed1/results.json
 
 archive-bench-schema1: env  ## archived: the schema-1 benchmark of record, 10,000 records (~3.5 h)
 	$(BIN)/python -m datasets.generate dataset=benchmark $(QUIET) \
