@@ -128,15 +128,18 @@ def figure(rows, path: Path) -> None:
             finite = sorted(((r["snr_db"], r["exact_match"]) for r in mine
                              if not math.isinf(r["snr_db"])), key=lambda p: p[0])
             clean = [r["exact_match"] for r in mine if math.isinf(r["snr_db"])]
+            seeds = max(r["seeds"] for r in mine)
             bars = ax.errorbar([s for s, _ in finite], [f["mean"] for _, f in finite],
                                yerr=[f["spread"] for _, f in finite], fmt="o-", capsize=3,
-                               label=name)
+                               label=f"{name}, {seeds} seeds" if seeds > 1 else name)
             if clean:
-                ax.axhline(clean[0]["mean"], color=bars.lines[0].get_color(), ls=":", lw=1)
-        seeds = max(r["seeds"] for r in rows if r["split"] == split)
+                color, (mean, spread) = bars.lines[0].get_color(), (clean[0]["mean"],
+                                                                    clean[0]["spread"])
+                ax.axhline(mean, color=color, ls=":", lw=1)
+                if spread > 0:
+                    ax.axhspan(mean - spread, mean + spread, color=color, alpha=0.15, lw=0)
         where = "operating condition" if split == "operating" else split
-        ax.set_title(f"split by {where}, " + (f"mean and half-range over {seeds} seeds"
-                                              if seeds > 1 else "one seed"))
+        ax.set_title(f"split by {where} (bars: half-range over seeds)")
         ax.set_xlabel(f"{snr_heading(rows)} (dotted: clean)")
         ax.grid(alpha=0.3)
         ax.legend()
