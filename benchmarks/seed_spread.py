@@ -11,8 +11,8 @@ given as the mean and the half-range, (max - min) / 2, over those seeds,
 beside their own values.
 Writes ``results.md``, ``results.json`` and ``accuracy_vs_snr.png`` (exact
 match against SNR, one panel per split, bars over the seeds) into ``--out``.
-Refused, before anything is written: fewer than two files, a file with none of the first's
-rows, and files whose rows set the noise on different powers.
+Refused, before anything is written: fewer than two files, a file with none
+of the first's rows, and files whose rows set the noise on different powers.
 """
 
 from __future__ import annotations
@@ -133,8 +133,8 @@ def figure(rows, path: Path) -> None:
                                yerr=[f["spread"] for _, f in finite], fmt="o-", capsize=3,
                                label=f"{name}, {seeds} seeds" if seeds > 1 else name)
             if clean:
-                color, (mean, spread) = bars.lines[0].get_color(), (clean[0]["mean"],
-                                                                    clean[0]["spread"])
+                color = bars.lines[0].get_color()
+                mean, spread = clean[0]["mean"], clean[0]["spread"]
                 ax.axhline(mean, color=color, ls=":", lw=1)
                 if spread > 0:
                     ax.axhspan(mean - spread, mean + spread, color=color, alpha=0.15, lw=0)
