@@ -69,8 +69,8 @@ bench-projection: env  ## 10,000 records' time from 1,000, batched and single-re
 # split by operating condition, against the coherence, envelope and tree baselines.
 S2 := outputs/benchmark_schema2
 S2_READING := --data data/benchmark_schema2.h5 --split-by unit --measured --noise-on reference \
-	--coherence-orders dataset --methods cnn coherence envelope trees --threshold accuracy \
-	--cnn-whole --cnn-tune-snr matched
+	--coherence-orders dataset --threshold accuracy --cnn-whole --cnn-tune-snr matched
+S2_METHODS := --methods cnn coherence envelope trees
 
 bench-diagnosis: env  ## the benchmark of record: 10,000 schema-2 records, CNN x 2 seeds vs 3 baselines (~7 h, 2 cores)
 	$(BIN)/python -m datasets.generate dataset=benchmark_schema2 $(QUIET) \
@@ -81,11 +81,11 @@ bench-diagnosis: env  ## the benchmark of record: 10,000 schema-2 records, CNN x
 	$(BIN)/python train.py experiment=benchmark_schema2_operating $(QUIET_TRAIN)
 	$(BIN)/python train.py experiment=benchmark_schema2_operating seed=1 $(QUIET_TRAIN) \
 		hydra.run.dir=$(S2)/train_operating_seed1
-	$(BIN)/python benchmarks/diagnosis.py $(S2_READING) --out $(S2)/diagnosis \
+	$(BIN)/python benchmarks/diagnosis.py $(S2_READING) $(S2_METHODS) --out $(S2)/diagnosis \
 		--cnn-checkpoint $(S2)/train/checkpoints/best.pt \
 		--cnn-operating-checkpoint $(S2)/train_operating/checkpoints/best.pt
-	$(BIN)/python benchmarks/diagnosis.py $(S2_READING) --out $(S2)/diagnosis_seed1 --seed 1 \
-		--cnn-checkpoint $(S2)/train_seed1/checkpoints/best.pt --no-operating-split
+	$(BIN)/python benchmarks/diagnosis.py $(S2_READING) $(S2_METHODS) --out $(S2)/diagnosis_seed1 \
+		--seed 1 --cnn-checkpoint $(S2)/train_seed1/checkpoints/best.pt --no-operating-split
 	$(BIN)/python benchmarks/diagnosis.py $(S2_READING) --out $(S2)/diagnosis_seed1_operating \
 		--seed 1 --methods cnn --operating-split-only \
 		--cnn-operating-checkpoint $(S2)/train_operating_seed1/checkpoints/best.pt

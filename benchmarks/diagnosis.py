@@ -459,17 +459,30 @@ def baselines_fitted(rows) -> str | None:
     return None
 
 
-def figure(rows, path: Path) -> None:
-    """Exact match against SNR, one panel per split (dotted: clean)."""
+def split_panels(splits):
+    """A figure of one panel per split, side by side, sharing the y axis: ``(fig, axes)``."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    splits = list(dict.fromkeys(r["split"] for r in rows)) or ["-"]
     fig, axes = plt.subplots(1, len(splits), figsize=(6.5 * len(splits) ** 0.5 + 1, 4),
                              sharey=True, squeeze=False)
-    for ax, split in zip(axes[0], splits, strict=True):
+    return fig, axes[0]
+
+
+def split_title(split: str) -> str:
+    """A panel's title: "split by unit", "split by operating condition", ..."""
+    return f"split by {'operating condition' if split == 'operating' else split}"
+
+
+def figure(rows, path: Path) -> None:
+    """Exact match against SNR, one panel per split (dotted: clean)."""
+    import matplotlib.pyplot as plt
+
+    splits = list(dict.fromkeys(r["split"] for r in rows)) or ["-"]
+    fig, axes = split_panels(splits)
+    for ax, split in zip(axes, splits, strict=True):
         for name in sorted({r["method"] for r in rows}):
             pts = [(r["snr_db"], r["exact_match"]) for r in rows
                    if r["method"] == name and r["split"] == split]
@@ -480,14 +493,13 @@ def figure(rows, path: Path) -> None:
             line, = ax.plot([s for s, _ in finite], [a for _, a in finite], "o-", label=name)
             if clean:
                 ax.axhline(clean[0], color=line.get_color(), ls=":", lw=1)
-        ax.set_title(f"split by {'operating condition' if split == 'operating' else split}"
-                     if len(splits) > 1 else "")
+        ax.set_title(split_title(split) if len(splits) > 1 else "")
         ax.set_xlabel(f"{snr_heading(rows)} (dotted: clean)")
         ax.grid(alpha=0.3)
         if ax.get_legend_handles_labels()[0]:  # a run with no rows draws empty axes
             ax.legend()
-    axes[0, 0].set_ylabel("compound-type exact-match accuracy")
-    axes[0, 0].set_ylim(0, 1.02)
+    axes[0].set_ylabel("compound-type exact-match accuracy")
+    axes[0].set_ylim(0, 1.02)
     fig.tight_layout()
     fig.savefig(path, dpi=120)
     plt.close(fig)

@@ -27,7 +27,7 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from benchmarks.diagnosis import snr_cell, snr_heading  # noqa: E402
+from benchmarks.diagnosis import snr_cell, snr_heading, split_panels, split_title  # noqa: E402
 
 FIGURES = ("exact_match", "macro_f1", "mean_auroc", "contribution_mae",
            "contribution_mae_compound", "ece_after", "seconds_per_record")
@@ -114,15 +114,11 @@ def table(rows) -> str:
 
 def figure(rows, path: Path) -> None:
     """Exact match against SNR, one panel per split, a bar over the seeds at each point."""
-    import matplotlib
-
-    matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
     splits = list(dict.fromkeys(r["split"] for r in rows))
-    fig, axes = plt.subplots(1, len(splits), figsize=(6.5 * len(splits) ** 0.5 + 1, 4),
-                             sharey=True, squeeze=False)
-    for ax, split in zip(axes[0], splits, strict=True):
+    fig, axes = split_panels(splits)
+    for ax, split in zip(axes, splits, strict=True):
         for name in dict.fromkeys(r["method"] for r in rows if r["split"] == split):
             mine = [r for r in rows if r["method"] == name and r["split"] == split]
             finite = sorted(((r["snr_db"], r["exact_match"]) for r in mine
@@ -138,13 +134,12 @@ def figure(rows, path: Path) -> None:
                 ax.axhline(mean, color=color, ls=":", lw=1)
                 if spread > 0:
                     ax.axhspan(mean - spread, mean + spread, color=color, alpha=0.15, lw=0)
-        where = "operating condition" if split == "operating" else split
-        ax.set_title(f"split by {where} (bars: half-range over seeds)")
+        ax.set_title(f"{split_title(split)} (bars: half-range over seeds)")
         ax.set_xlabel(f"{snr_heading(rows)} (dotted: clean)")
         ax.grid(alpha=0.3)
         ax.legend()
-    axes[0, 0].set_ylabel("compound-type exact match")
-    axes[0, 0].set_ylim(0, 1.02)
+    axes[0].set_ylabel("compound-type exact match")
+    axes[0].set_ylim(0, 1.02)
     fig.tight_layout()
     fig.savefig(path, dpi=120)
     plt.close(fig)
