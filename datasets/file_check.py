@@ -10,7 +10,7 @@ inside h5py halfway through the work. In order:
 
 1. the file (:func:`open_dataset_file`): it exists, is not empty, is an HDF5 file, and
    is whole (HDF5 stores the file's length: a copy cut short is seen when it opens);
-2. its ``schema_version`` is one this package reads (:func:`datasets.store.schema_version`;
+2. its ``schema_version`` is one this package reads (:func:`datasets.file_layout.schema_version`;
    a schema-1.1 file needs only the fields schema 1.1 wrote);
 3. the root attributes ``schema_version``, ``fs`` (a positive number [Hz]),
    ``fault_kinds`` (this package's :data:`sim.FAULT_KINDS`, in its order: the labels'
@@ -34,7 +34,9 @@ from pathlib import Path
 import h5py
 import numpy as np
 
-from .store import (
+from sim import FAULT_KINDS
+
+from .file_layout import (
     LABEL_DTYPES,
     RECORD_COLUMNS,
     SCALAR_LABELS,
@@ -51,7 +53,8 @@ ROOT_ATTRIBUTES = ("schema_version", "fs", "fault_kinds", "config", "fingerprint
 """Root attributes every readable file holds (schema 1.1 included)."""
 SCHEMA2_LABELS = ("interaction", "contributions_coherence")
 """Labels schema 2 added; a schema-1.1 file lacks them, and the record columns of
-:data:`datasets.store.SCHEMA2_DEFAULTS` (see :func:`datasets.store.schema1_fields`)."""
+:data:`datasets.file_layout.SCHEMA2_DEFAULTS` (see
+:func:`datasets.file_layout.schema1_fields`)."""
 SCAN_BYTES = 16 * 2**20
 """About how many bytes of samples the scan for NaN holds at once."""
 NUMBERS, INTEGERS, FLOATS = "biuf", "biu", "f"
@@ -127,7 +130,7 @@ def check_dataset_file(path, *, references: bool = False, scan_samples: bool = T
     Returns
     -------
     str
-        Its schema version, one of :data:`datasets.store.READABLE_VERSIONS`.
+        Its schema version, one of :data:`datasets.file_layout.READABLE_VERSIONS`.
 
     Raises
     ------
@@ -172,8 +175,6 @@ def _version(path, f: h5py.File) -> str:
 
 
 def _check_attributes(path, f: h5py.File) -> None:
-    from sim import FAULT_KINDS  # sim is light once datasets.store has imported it
-
     missing = [name for name in ROOT_ATTRIBUTES if name not in f.attrs]
     if missing:
         raise DatasetFileError(f"{path}: lacks the root attribute(s) {', '.join(missing)}: "
@@ -237,8 +238,6 @@ def _check_signals(path, f: h5py.File, references: bool) -> int:
 def _layout(version: str) -> dict[str, tuple[tuple[int, ...], str, str]]:
     """``name -> (shape after the n rows, dtype kinds, what they are)`` of every
     per-record dataset a file of ``version`` holds besides the signals."""
-    from sim import FAULT_KINDS
-
     new = version == SCHEMA_VERSION
     per_kind = (len(FAULT_KINDS),)
     out = {f"labels/{k}": (() if k in SCALAR_LABELS else per_kind, NUMBERS, "numbers")

@@ -26,6 +26,8 @@ from pathlib import Path
 
 import numpy as np
 
+from .encoder_config import encoder_of
+
 
 @dataclass
 class FileEncoder:
@@ -42,8 +44,6 @@ class FileEncoder:
     _line_errors: dict = field(init=False, default_factory=dict, repr=False)
 
     def __post_init__(self) -> None:
-        from .schema import encoder_of
-
         self.encoder = encoder_of(self.config)
         if self.encoder is None:
             raise ValueError("measure = True: the file's config has no dataset.encoder "

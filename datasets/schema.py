@@ -23,7 +23,10 @@ import sim
 from sim import FAULT_KINDS, ParameterError
 from sim.bearings import bearing_fields
 
+from .encoder_config import build_encoder, in_dataset
+from .encoder_config import encoder_of as encoder_of  # offered here too
 from .presets import PAPER_CASES
+from .units import extreme_units
 
 
 def _require(condition: bool, name: str, value, accepted: str) -> None:
@@ -492,8 +495,6 @@ def _check_physics(config: GenerateConfig) -> None:
 
 def _check_units(config: GenerateConfig, base: sim.Case) -> None:
     """The extreme units the tolerances allow are valid gearboxes and bearings."""
-    from .units import extreme_units
-
     if not config.dataset.units:
         return
     for gearbox, bearing, which in extreme_units(config, base.gearbox, base.bearing):
@@ -510,46 +511,14 @@ def _check_encoder(config: GenerateConfig, base: sim.Case, fast: sim.Operating) 
     values = config.dataset.encoder
     if values is None:
         return
-    from sim.encoder import Encoder
-
-    encoder = _build_encoder(Encoder, values)
+    encoder = build_encoder(values)
     carrier_hz = sim.characteristic_frequencies(base.gearbox, base.bearing, fast).carrier
     try:
         encoder.check_rate(carrier_hz)
     except ParameterError as err:
-        raise ParameterError(f"{_in_dataset(str(err))} (the carrier at "
+        raise ParameterError(f"{in_dataset(str(err))} (the carrier at "
                              f"{fast.input_speed_rpm:g} rpm, the top of "
                              "operating.input_speed_rpm)") from None
-
-
-def _build_encoder(kind, values: dict):
-    """A ``sim.encoder.Encoder`` of the mapping, errors named ``dataset.encoder.<field>``."""
-    from dataclasses import fields
-
-    allowed = {f.name for f in fields(kind)}
-    unknown = set(values) - allowed
-    _require(not unknown, "dataset.encoder", sorted(unknown),
-             f"fields of sim.encoder.Encoder: {sorted(allowed)}")
-    try:
-        return kind(**values)
-    except (ParameterError, TypeError, ValueError) as err:
-        raise ParameterError(_in_dataset(str(err))) from None
-
-
-def _in_dataset(message: str) -> str:
-    """An encoder's error message, its field named as the generator's config names it."""
-    if message.startswith("encoder."):
-        return "dataset." + message
-    return message if message.startswith("dataset.") else f"dataset.encoder: {message}"
-
-
-def encoder_of(config: GenerateConfig):
-    """The config's ``sim.encoder.Encoder``, or None (the true IAS is served)."""
-    if config.dataset.encoder is None:
-        return None
-    from sim.encoder import Encoder
-
-    return _build_encoder(Encoder, config.dataset.encoder)
 
 
 def _check_output(output: str) -> None:

@@ -143,7 +143,7 @@ def check_file(path: Path, f: h5py.File, *, scan_samples: bool = True) -> str:
     datasets.file_check.DatasetFileError
         A ValueError naming the file, what is wrong and what to do.
     """
-    from .file_check import check_open_file  # imports sim, through datasets.store
+    from .file_check import check_open_file  # imports sim
 
     return check_open_file(path, f, scan_samples=scan_samples)
 

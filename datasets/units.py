@@ -39,6 +39,8 @@ import numpy as np
 
 import sim
 
+from .encoder_config import encoder_of
+
 UNIT_SALT = 0x756E_6974
 """Second word of the units' root seed (``b"unit"``)."""
 ENCODER_SALT = 0x656E_636F
@@ -222,8 +224,6 @@ def unit_mounting_angle(config, unit: int) -> float:
 def unit_line_errors(config, unit: int):
     """The line errors of unit ``unit``'s encoder (``sim.encoder.Encoder.line_errors``),
     or None when the config has no encoder."""
-    from .schema import encoder_of
-
     encoder = encoder_of(config)
     if encoder is None:
         return None
