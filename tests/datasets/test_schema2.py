@@ -23,6 +23,7 @@ from datasets.schema import load_config
 from datasets.splits import read_table, split_records
 from datasets.store import SCHEMA_VERSION, StoreError, load_arrays
 from sim import ParameterError
+from tests.rounding import SPEED_ULPS, assert_within_rounding
 
 ROOT = Path(__file__).resolve().parents[2]
 CONFIG_DIR = ROOT / "configs"
@@ -57,18 +58,22 @@ def schema1_file(tmp_path_factory):
     return out
 
 
-def test_everything_off_gives_the_schema1_records_bit_for_bit(schema1_file):
+def test_everything_off_gives_the_schema1_records(schema1_file):
+    """The golden file's records, made on another CPU: the float32 samples and shares to
+    one ULP of their storage, which a rounding-level difference of the float64 record
+    (:mod:`tests.rounding`) can flip; the draws and labels bit for bit."""
     golden = np.load(GOLDEN)
     with h5py.File(schema1_file, "r") as f:
         assert f.attrs["schema_version"] == SCHEMA_VERSION
-        np.testing.assert_array_equal(f["signals"][:], golden["signals"])
+        assert_within_rounding(f["signals"][:], golden["signals"],
+                               golden["nominal_speed"][:, None], SPEED_ULPS, "signals")
         np.testing.assert_array_equal(f["records/nominal_speed"][:], golden["nominal_speed"])
         np.testing.assert_array_equal(f["operating/input_speed_rpm"][:], golden["operating_rpm"])
         np.testing.assert_array_equal(f["operating/load_torque"][:], golden["operating_torque"])
         for name in ("kinds", "planet", *SEVERITY_FIELDS):
             np.testing.assert_array_equal(f[f"labels/{name}"][:], golden[name], err_msg=name)
-        np.testing.assert_array_equal(f["labels/contributions_coherence"][:],
-                                      golden["contributions"])
+        assert_within_rounding(f["labels/contributions_coherence"][:], golden["contributions"],
+                               0.0, 0, "contributions")
         assert "references" not in f
         assert np.all(f["records/unit"][:] == -1)
         cases = [sim.Case.from_dict(json.loads(c)) for c in f["records/case"][:]]

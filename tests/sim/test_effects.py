@@ -1,9 +1,10 @@
-"""The schema-2 effects: off, the ideal model bit for bit; on, the physics each one adds.
+"""The schema-2 effects: off, the ideal model; on, the physics each one adds.
 
 References: the schema-1 golden records (the kernel before the effects, commit in the
-file); Woodward's theorem for the slip's line width (the rms bandwidth of a frequency-
-modulated line is the rms of its frequency deviation); Appendix A's frequencies for the
-sidebands; torque balance for the pins' load sharing.
+file; made on another CPU, so equal to rounding: :mod:`tests.rounding`); Woodward's
+theorem for the slip's line width (the rms bandwidth of a frequency-modulated line is the
+rms of its frequency deviation); Appendix A's frequencies for the sidebands; torque
+balance for the pins' load sharing.
 """
 
 import json
@@ -19,6 +20,7 @@ from sim import analysis, effects
 from sim.assembly import SUN_T, build_model
 from sim.rhs import accelerations, rhs_arrays
 from sim.static import generalized_force, static_equilibrium
+from tests.rounding import FORCE_ULPS, SPEED_ULPS, assert_within_rounding, bearing_accel_scale
 
 GOLDEN = np.load(Path(__file__).resolve().parents[1] / "data" / "schema1_golden.npz")
 SIGNAL = sim.Signal(fs=2560.0, duration=4.0, settle_time=0.5)
@@ -29,21 +31,29 @@ def golden_case(name: str) -> sim.Case:
     return sim.Case.from_dict(json.loads(str(GOLDEN[f"{name}_case"])))
 
 
+def assert_the_golden_record(result, name, channels=("carrier_ias", "bearing_accel")):
+    """The golden record to within rounding (:mod:`tests.rounding`: made on another CPU)."""
+    for channel in channels:
+        stored = GOLDEN[f"{name}_{channel}"]
+        if channel == "carrier_ias":
+            scale, ulps = np.max(np.abs(stored)), SPEED_ULPS
+        else:
+            scale, ulps = bearing_accel_scale(result), FORCE_ULPS
+        assert_within_rounding(result.channels[channel], stored, scale, ulps, channel)
+
+
 @pytest.mark.parametrize("name", ["healthy", "compound"])
-def test_every_effect_off_gives_the_schema_1_records_bit_for_bit(name):
+def test_every_effect_off_gives_the_schema_1_records(name):
     # The seed only drives random effects: with all of them off it changes nothing.
     case = replace(golden_case(name), effects=sim.Effects(seed=12345))
-    result = sim.simulate(case)
-    for channel in ("carrier_ias", "bearing_accel"):
-        np.testing.assert_array_equal(result.channels[channel], GOLDEN[f"{name}_{channel}"])
+    assert_the_golden_record(sim.simulate(case), name)
 
 
-def test_a_unit_without_errors_is_the_ideal_gearbox_bit_for_bit():
+def test_a_unit_without_errors_is_the_ideal_gearbox():
     gearbox = replace(sim.Gearbox(), pin_error_radial=(0.0, 0.0, 0.0),
                       eccentricity_planets=(0.0, 0.0, 0.0))
     case = replace(golden_case("compound"), gearbox=gearbox)
-    np.testing.assert_array_equal(sim.simulate(case).carrier_ias,
-                                  GOLDEN["compound_carrier_ias"])
+    assert_the_golden_record(sim.simulate(case), "compound", channels=("carrier_ias",))
 
 
 def _line_width(f, p, centre, sigma):
