@@ -4,7 +4,7 @@
 [--cnn-operating-checkpoint RUN2/checkpoints/best.pt]``
 
 Every method sees the same records: fitted on the training split (the CNN
-either trained here with :class:`models.cnn_diagnoser.CNNDiagnoser`, which
+either trained here with :class:`models.learned.cnn_diagnoser.CNNDiagnoser`, which
 picks its epoch on a validation part of that split, or loaded from a
 ``train.py`` checkpoint, in which case the splits are that run's own,
 ``splits.json``, and the baselines fit on its training and validation
@@ -13,7 +13,7 @@ averages its scores over every window of its input length in each record;
 with ``--cnn-whole``, a network that takes any length, such as
 ``model=wdcnn_welch``, reads each whole record at once; with
 ``--cnn-ensemble-with``, checkpoints of runs on the same split are averaged,
-:mod:`models.cnn_ensemble`), clean and at each
+:mod:`models.learned.cnn_ensemble`), clean and at each
 SNR (white noise at that SNR on the power of each record's IAS
 fluctuation, :func:`datasets.features.add_noise`, seeded per record; with
 ``--noise-on healthy``, on the healthy gearbox's at the record's condition,
@@ -33,7 +33,10 @@ and prints the table. Inference time is wall time per record
 of ``predict`` (the coherence baseline's includes simulating its references
 at conditions it has not met yet). A ``--data`` file that is not a whole dataset
 file with finite samples (:func:`datasets.file_check.check_dataset_file`) is refused
-before any work: one line on stderr, exit code 2.
+before any work: one line on stderr, exit code 2. With ``--measured``, the records the
+encoder measures are kept beside the data file, in ``<data>.measured/``, and the next
+run reads them there; a changed file, encoder setting or measuring code misses that
+cache and measures again (:func:`datasets.measurement.measure_file`).
 """
 
 from __future__ import annotations
@@ -149,7 +152,7 @@ def fit_and_score(split: dict, on_validation: bool = False) -> tuple[np.ndarray,
 
 def takes_any_length(checkpoint) -> None:
     """Raise ValueError unless the checkpoint's network takes inputs of any length."""
-    from models.cnn_diagnoser import CNNDiagnoser
+    from models.learned.cnn_diagnoser import CNNDiagnoser
 
     fixed = CNNDiagnoser.from_checkpoint(checkpoint, device="cpu").model_.fixed_length
     if fixed is not None:
@@ -160,7 +163,7 @@ def takes_any_length(checkpoint) -> None:
 
 def loaded_cnn(checkpoint, args):
     """A checkpoint's CNN, set to read records as ``--cnn-hop`` / ``--cnn-whole`` say."""
-    from models.cnn_diagnoser import CNNDiagnoser
+    from models.learned.cnn_diagnoser import CNNDiagnoser
 
     cnn = CNNDiagnoser.from_checkpoint(checkpoint)
     if args.cnn_hop:  # every window of the network's input length, each whole record
@@ -175,11 +178,11 @@ def methods(case, args, checkpoints=(), references: bool = False, orders=None):
     references (the trees read their change against it, the coherence baseline each
     record against its own); ``orders``: the waviness orders the dataset draws, which the
     coherence baseline's signatures span (None: the seed paper's order 8 alone)."""
-    from models.cnn_diagnoser import CNNDiagnoser
-    from models.cnn_ensemble import CNNEnsemble
-    from models.coherence import CoherenceDiagnoser
-    from models.envelope import EnvelopeDiagnoser
-    from models.trees import TreeDiagnoser
+    from models.classical.coherence import CoherenceDiagnoser
+    from models.classical.envelope import EnvelopeDiagnoser
+    from models.classical.trees import TreeDiagnoser
+    from models.learned.cnn_diagnoser import CNNDiagnoser
+    from models.learned.cnn_ensemble import CNNEnsemble
 
     def cnn():  # loaded only when asked for: the baselines may run beside its training
         if len(checkpoints) > 1:
@@ -199,25 +202,21 @@ def methods(case, args, checkpoints=(), references: bool = False, orders=None):
     return {name: build[name]() for name in args.methods}
 
 
-def measure_through_encoder(data: dict, path) -> None:
+def measure_through_encoder(data: dict, path, cache: bool = True) -> str:
     """Replace the true IAS of ``data`` (every row of the file, in order) and of its
     references with what each record's unit's encoder measures
     (:class:`datasets.measurement.FileEncoder`: the file's encoder, the unit's line
-    errors, the record's jitter seeds), as ``train.py data.measured=true`` serves them."""
-    import h5py
+    errors, the record's jitter seeds), as ``train.py data.measured=true`` serves them.
 
-    from datasets.measurement import FileEncoder
+    With ``cache``, the measured records are kept in ``<file>.measured/<key>.npz``
+    beside the data file (:func:`datasets.measurement.measure_file`; 16 bytes a sample of
+    a file with references: 1.3 GB for the benchmark's 10,000 records), and a later run
+    reads them there instead of measuring them again. The key hashes the file's bytes,
+    the encoder's settings and the measuring code: a change to any of them misses it, and
+    the records measured anew replace it. Returns where the records came from."""
+    from datasets.measurement import measure_file
 
-    encoder = FileEncoder.of_file(path)
-    with h5py.File(path, "r") as f:
-        nominal = f["records/nominal_speed"][:]
-        seeds = {"signals": f["records/encoder_seed"][:],
-                 "references": f["records/reference_encoder_seed"][:]}
-    for key, seed in seeds.items():
-        if key in data:
-            data[key] = np.stack([
-                encoder.measure(x, data["fs"], int(u), float(w), int(s))
-                for x, u, w, s in zip(data[key], data["unit"], nominal, seed, strict=True)])
+    return measure_file(data, path, cache=cache)
 
 
 def drawn_orders(path) -> list[int] | None:
@@ -331,10 +330,14 @@ def calibrated(method, data, val, test, diagnosis, snr, args, val_powers, label)
     """The CNN's presence probabilities' calibration at one SNR: a temperature fitted on
     its run's validation records (noise of their own stream, read as scored), the expected
     calibration error and Brier score on the test records before and after
-    (:func:`models.calibration.calibration_report`), and a reliability diagram beside the
+    (:func:`models.learned.calibration.calibration_report`), and a reliability diagram beside the
     results (``--out``). The thresholded kinds are left as they were: a temperature is
     monotone, so it changes no ranking."""
-    from models.calibration import apply_temperature, calibration_report, reliability_diagram
+    from models.learned.calibration import (
+        apply_temperature,
+        calibration_report,
+        reliability_diagram,
+    )
 
     records = noisy(Records.from_arrays(data, val), snr, args.seed + 2, val, val_powers)
     report = calibration_report(method.predict(records).scores, data["kinds"][val],
@@ -514,7 +517,8 @@ def main(argv=None) -> int:
     parser.add_argument("--cnn-ensemble-with", nargs="+", default=[], metavar="CHECKPOINT",
                         help="more best.pt of train.py runs on the same split as "
                              "--cnn-checkpoint (e.g. seed=2 data.split.seed=0): the CNN of "
-                             "the record split is then their ensemble (models.cnn_ensemble)")
+                             "the record split is then their ensemble "
+                             "(models.learned.cnn_ensemble)")
     parser.add_argument("--cnn-operating-checkpoint", default=None,
                         help="a train.py run's best.pt split by operating condition, for the "
                              "operating split (default: a CNN trained here)")
@@ -537,7 +541,7 @@ def main(argv=None) -> int:
                         choices=("cnn", "coherence", "envelope", "trees"),
                         default=["cnn", "coherence", "envelope"],
                         help="the diagnosers; trees: gradient-boosted trees on the families' "
-                             "line levels (models.trees), with each record's healthy "
+                             "line levels (models.classical.trees), with each record's healthy "
                              "reference where the file holds references")
     parser.add_argument("--on-validation", action="store_true",
                         help="score on the checkpoints' runs' validation splits instead of "
@@ -588,7 +592,8 @@ def main(argv=None) -> int:
     parser.add_argument("--measured", action="store_true",
                         help="every method reads the IAS each record's unit's encoder "
                              "measures (schema-2 files made with dataset.encoder), as "
-                             "train.py data.measured=true serves it, instead of the true IAS")
+                             "train.py data.measured=true serves it, instead of the true "
+                             "IAS (kept in <data>.measured/ for the next run)")
     parser.add_argument("--split-by", choices=("record", "unit"), default="record",
                         help="the first split: by record, or by unit (each unit's records "
                              "on one side: schema-2 files; a --cnn-checkpoint's run must "
@@ -650,11 +655,11 @@ def main(argv=None) -> int:
     data["orders"] = drawn_orders(args.data[0]) if args.coherence_orders == "dataset" else None
     if args.measured:
         try:
-            measure_through_encoder(data, args.data[0])
+            source = measure_through_encoder(data, args.data[0])
         except ValueError as err:
             print(f"diagnosis: error: --measured: {err}", file=sys.stderr)
             return 2
-        print(f"every record measured through its unit's encoder ({args.data[0]})")
+        print(f"every record measured through its unit's encoder ({args.data[0]}): {source}")
     if args.contribution_label == "coherence":
         data["contributions"] = data["contributions_coherence"]
     powers = (NoiseFloor.of_file(args.data[0]).at(data["operating"])

@@ -97,3 +97,59 @@ def test_items_carry_the_contribution_label_asked_for(tiny_dataset):
                                       expected[ds.records[1]].astype(np.float32))
     with pytest.raises(ValueError, match="contribution_label = 'power'"):
         IASDataset(tiny_dataset, contribution_label="power")
+
+
+def test_a_file_measured_whole_is_cached_beside_it_keyed_by_its_bytes_and_encoder(
+        tiny_dataset, tmp_path, monkeypatch):
+    import copy
+    import shutil
+
+    from datasets.measurement import cache_folder, measure_file
+    from datasets.store import load_arrays
+
+    path = tmp_path / "d.h5"
+    shutil.copy(tiny_dataset, path)
+    true = load_arrays(path, references=True)
+    expected = dict(true)
+    assert measure_file(expected, path, cache=False) == "measured"
+    assert not cache_folder(path).exists()
+    calls = []
+    measure = FileEncoder.measure
+
+    def counted(self, *args, **kwargs):
+        calls.append(args[1:])
+        return measure(self, *args, **kwargs)
+    monkeypatch.setattr(FileEncoder, "measure", counted)
+
+    def measured(**kwargs):
+        calls.clear()
+        data = dict(true)
+        return data, measure_file(data, path, **kwargs), len(calls)
+
+    first, source, n = measured()
+    assert source.startswith("measured, cached in ") and n == 2 * len(true["index"])
+    entries = list(cache_folder(path).glob("*.npz"))
+    assert len(entries) == 1 and source.endswith(str(entries[0]))
+    second, source, n = measured()  # read back: the encoder is not run
+    assert source == f"read {entries[0]}" and n == 0
+    for data in (first, second):
+        for key in ("signals", "references"):
+            np.testing.assert_array_equal(data[key], expected[key])
+            assert not np.array_equal(data[key], true[key])
+
+    config = copy.deepcopy(stored_config(path))  # another encoder setting misses
+    config.dataset.encoder["jitter_rms"] *= 2
+    other, source, n = measured(encoder=FileEncoder(config))
+    assert source.startswith("measured, cached") and n == 2 * len(true["index"])
+    assert not np.array_equal(other["signals"], expected["signals"])
+    assert list(cache_folder(path).glob("*.npz")) != entries  # the new entry replaced it
+    assert len(list(cache_folder(path).glob("*.npz"))) == 1
+
+    measured()  # the file's own encoder again, cached again
+    with h5py.File(path, "r+") as f:  # a changed file misses
+        f["signals"][2, 100] += 1e-3
+    changed, source, n = measured()
+    assert source.startswith("measured, cached") and n == 2 * len(true["index"])
+
+    with pytest.raises(ValueError, match="every row of the file, in order"):
+        measure_file(load_arrays(path, rows=[1, 0]), path)
