@@ -28,7 +28,9 @@ baselines are fitted again on their fit records with noise at that SNR (from
 a stream of their own; ``--baselines-fit clean``: once, on the clean records), as
 the CNN learned its noise in training: otherwise thresholds set on clean records
 would be judged on noisy ones. Writes
-``results.md``, ``results.json`` and ``accuracy_vs_snr.png`` into ``--out``
+``results.md``, ``results.json`` (each row with its :func:`provenance`: the commit,
+the sha256 of the checkpoints scored and of their runs' ``splits.json``) and
+``accuracy_vs_snr.png`` into ``--out``
 and prints the table. Inference time is wall time per record
 of ``predict`` (the coherence baseline's includes simulating its references
 at conditions it has not met yet). A ``--data`` file that is not a whole dataset
@@ -139,6 +141,46 @@ def checkpoint_splits(checkpoint, data_path, by: str = "record") -> dict:
     return {k: np.asarray(saved[k], dtype=np.int64) for k in ("train", "val", "test")}
 
 
+REPO = Path(__file__).resolve().parents[1]
+
+
+def commit_state() -> dict:
+    """``commit``: the repository's HEAD, and ``dirty``: whether tracked files differed
+    from it; both None outside a git checkout."""
+    import subprocess
+
+    def git(*argv):
+        try:
+            done = subprocess.run(["git", "-C", str(REPO), *argv], capture_output=True,
+                                  text=True, timeout=60)
+        except (OSError, subprocess.SubprocessError):
+            return None
+        return done.stdout.strip() if done.returncode == 0 else None
+
+    commit = git("rev-parse", "HEAD")
+    status = git("status", "--porcelain", "--untracked-files=no") if commit else None
+    return {"commit": commit, "dirty": None if status is None else bool(status)}
+
+
+def provenance(checkpoints=()) -> dict:
+    """Where a row of ``results.json`` comes from: :func:`commit_state`, and the sha256 of
+    each checkpoint scored and of its run's ``splits.json`` (None where the file is gone),
+    each named by its path from the repository root (as given where it lies outside)."""
+    import hashlib
+
+    def name(path) -> str:
+        path = Path(path).resolve()
+        return path.relative_to(REPO).as_posix() if path.is_relative_to(REPO) else str(path)
+
+    def sha256(path):
+        return hashlib.sha256(Path(path).read_bytes()).hexdigest() \
+            if Path(path).is_file() else None
+
+    runs = [Path(c).resolve().parent.parent / "splits.json" for c in checkpoints]
+    return {**commit_state(), "checkpoints": {name(c): sha256(c) for c in checkpoints},
+            "splits": {name(q): sha256(q) for q in runs}}
+
+
 def fit_and_score(split: dict, on_validation: bool = False) -> tuple[np.ndarray, np.ndarray]:
     """The records the baselines fit on and those every method is scored on.
 
@@ -242,7 +284,8 @@ def run_split(data, train, test, args, snrs, label, checkpoints=(), val=None, po
               on_row=None):
     """Rows of every method on one split; ``checkpoints``: the CNN's (several: an
     ensemble); ``val``: the validation ids of their run, on which ``--cnn-tune-snr``
-    re-tunes the CNN's thresholds (``matched``: again at each scored SNR);
+    re-tunes the CNN's thresholds (``matched``: again at each scored SNR) and its
+    temperature is fitted, both on one reading of them at each SNR;
     ``powers``: every record's noise power (``--noise-on healthy``), None: each
     record's own. With ``--baselines-fit matched`` the baselines are fitted again at
     each SNR, on the fit records with noise of another stream than the test's.
@@ -263,10 +306,23 @@ def run_split(data, train, test, args, snrs, label, checkpoints=(), val=None, po
     chosen = methods(data["base_case"], args, checkpoints, "references" in data,
                      data.get("orders"))
 
-    def tune(cnn, snr):  # on the validation split, noise of another stream than the test's
-        tune_records = noisy(Records.from_arrays(data, tune_on), snr, args.seed + 2, tune_on,
-                             power(tune_on))
-        cnn.tune_thresholds(tune_records, {"kinds": data["kinds"][tune_on]}, args.threshold)
+    validation_scores = {}  # SNR -> the CNN's presence scores of the validation records
+
+    def scores_of_validation(cnn, snr):
+        """The CNN's scores of the validation records with noise at ``snr`` (a stream
+        other than the test's), read as scored: computed once at each SNR, for both the
+        thresholds and the temperature."""
+        if snr not in validation_scores:
+            records = noisy(Records.from_arrays(data, val), snr, args.seed + 2, val,
+                            power(val))
+            validation_scores[snr] = cnn.record_outputs(records)[0]
+        return validation_scores[snr]
+
+    def tune(cnn, snr):  # as cnn.tune_thresholds does, on scores_of_validation
+        from models.learned.training import tuned_thresholds
+
+        cnn.thresholds_ = tuned_thresholds(scores_of_validation(cnn, snr),
+                                           data["kinds"][tune_on], args.threshold)
         print(f"  {label:9s} cnn thresholds re-tuned on {len(tune_on)} validation records "
               f"at {snr} dB: " + " ".join(f"{t:.3f}" for t in cnn.thresholds_), flush=True)
 
@@ -295,8 +351,8 @@ def run_split(data, train, test, args, snrs, label, checkpoints=(), val=None, po
             calibration = None
             if name == "cnn" and checkpoints and val is not None and len(val) \
                     and not args.on_validation:
-                calibration = calibrated(method, data, val, test, diagnosis, snr, args,
-                                         power(val), label)
+                calibration = calibrated(scores_of_validation(method, snr), data, val,
+                                         test, diagnosis, snr, args, label)
             rows.append({"split": label, "method": name, "snr_db": snr,
                          "noise_on": args.noise_on,
                          "fit_snr_db": (None if name == "cnn" and checkpoints
@@ -326,9 +382,10 @@ def run_split(data, train, test, args, snrs, label, checkpoints=(), val=None, po
     return rows
 
 
-def calibrated(method, data, val, test, diagnosis, snr, args, val_powers, label) -> dict:
+def calibrated(val_scores, data, val, test, diagnosis, snr, args, label) -> dict:
     """The CNN's presence probabilities' calibration at one SNR: a temperature fitted on
-    its run's validation records (noise of their own stream, read as scored), the expected
+    ``val_scores``, its scores of its run's validation records ``val`` (noise of their own
+    stream, read as scored, as its thresholds were tuned on), the expected
     calibration error and Brier score on the test records before and after
     (:func:`models.learned.calibration.calibration_report`), and a reliability diagram beside the
     results (``--out``). The thresholded kinds are left as they were: a temperature is
@@ -339,9 +396,8 @@ def calibrated(method, data, val, test, diagnosis, snr, args, val_powers, label)
         reliability_diagram,
     )
 
-    records = noisy(Records.from_arrays(data, val), snr, args.seed + 2, val, val_powers)
-    report = calibration_report(method.predict(records).scores, data["kinds"][val],
-                                diagnosis.scores, data["kinds"][test])
+    report = calibration_report(val_scores, data["kinds"][val], diagnosis.scores,
+                                data["kinds"][test])
     out = getattr(args, "out", None)
     if out is not None:
         level = "clean" if math.isinf(snr) else f"{snr:g} dB"
@@ -673,8 +729,14 @@ def main(argv=None) -> int:
     else:
         print(f"splits of the CNN's training run ({Path(args.cnn_checkpoint).parent.parent})")
     rows = []
+    sources = {"operating": provenance([args.cnn_operating_checkpoint]
+                                       if args.cnn_operating_checkpoint else []),
+               "first": provenance([args.cnn_checkpoint, *args.cnn_ensemble_with]
+                                   if args.cnn_checkpoint else [])}
 
     def keep(row):  # the rows so far on disk: a run stopped midway keeps what it scored
+        source = sources["operating" if row["split"] == "operating" else "first"]
+        row["provenance"] = source if row["method"] == "cnn" else {**source, "checkpoints": {}}
         rows.append(row)
         (out / "results.json").write_text(json.dumps(rows, indent=1, default=str))
 

@@ -64,7 +64,7 @@ def test_whole_records_need_a_checkpoint_whose_network_takes_any_length(tmp_path
     import torch
 
     from models.base import Records
-    from models.cnn_diagnoser import CNNDiagnoser
+    from models.learned.cnn_diagnoser import CNNDiagnoser
 
     bench = load_benchmark("diagnosis")
     data = tmp_path / "d.h5"
@@ -244,16 +244,18 @@ def test_each_row_splits_its_exact_match_by_same_part_compound(monkeypatch):
 
 
 class _SpyCNN(_SpyBaseline):
-    """A checkpoint's CNN stand-in: keeps the validation records its thresholds were tuned
-    on, and their SNR, measured on the noise itself."""
+    """A checkpoint's CNN stand-in: keeps the validation records its network read for its
+    thresholds (the benchmark tunes them on those scores), and their SNR, measured on the
+    noise itself."""
 
     def __init__(self):
         super().__init__()
         self.tuned_on = []
         self.thresholds_ = np.full(6, 0.5)
 
-    def tune_thresholds(self, records, labels, criterion):
+    def record_outputs(self, records):
         self.tuned_on.append(records.signals.copy())
+        return np.full((len(records.signals), 6), 0.5), np.zeros((len(records.signals), 6))
 
 
 @pytest.mark.parametrize("tune", ["matched", 0.0])
