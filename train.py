@@ -7,10 +7,10 @@ trainer; see that file for examples). What a run does:
    (stratified by compound class) or by operating condition
    (:func:`datasets.splits.split_records`), and writes the split to
    ``splits.json``;
-2. trains :class:`models.cnn1d.WDCNN` on the training split (items served by
+2. trains :class:`models.learned.cnn1d.WDCNN` on the training split (items served by
    :class:`datasets.torch_dataset.IASDataset`: noise at an SNR, then
    :class:`datasets.preprocess.Preprocessor`'s crops, windows and order domain,
-   the path :class:`models.cnn_diagnoser.CNNDiagnoser` reads records by at
+   the path :class:`models.learned.cnn_diagnoser.CNNDiagnoser` reads records by at
    inference), on CUDA with mixed precision when present, else
    on the CPU, seeded; after every epoch it validates, appends a row to
    ``metrics.csv``, saves ``checkpoints/last.pt`` and, when the validation
@@ -302,8 +302,8 @@ def build_model(cfg, length: int, length_name: str = "data.length"):
     Its ``n_scalars`` is the number of ``data.scalars``, its
     ``record_spectrum_bins`` those of ``data.record_spectrum``.
     """
-    from models.cnn1d import WDCNN, tied_to_length
-    from models.cnn_diagnoser import extra_input_sizes
+    from models.learned.cnn1d import WDCNN, tied_to_length
+    from models.learned.cnn_diagnoser import extra_input_sizes
 
     net = {**tied_to_length(_container(cfg.model.net), length),
            **extra_input_sizes(_scalars(cfg.data), _record_spectrum(cfg.data),
@@ -342,7 +342,7 @@ def build_optimizer(cfg, model):
         scheduler = torch.optim.lr_scheduler.CosineAnnealingLR(
             optimizer, T_max=int(cfg.trainer.max_epochs))
     elif sched == "plateau":
-        from models.training import MONITORS
+        from models.learned.training import MONITORS
 
         scheduler = torch.optim.lr_scheduler.ReduceLROnPlateau(
             optimizer, mode=MONITORS.get(str(cfg.trainer.monitor), "min"), factor=0.5,
@@ -357,7 +357,7 @@ def build_optimizer(cfg, model):
 def _loader(dataset, cfg, *, train: bool, device):
     import torch
 
-    from models.training import EpochShuffle
+    from models.learned.training import EpochShuffle
 
     batch = cfg.data.batch_size
     if isinstance(batch, bool) or not isinstance(batch, int) or batch < 1:
@@ -511,8 +511,8 @@ def _train(cfg, output_dir) -> dict:
     import torch
     from omegaconf import OmegaConf
 
-    from models.checkpoint import load_checkpoint, save_checkpoint
-    from models.training import (
+    from models.learned.checkpoint import load_checkpoint, save_checkpoint
+    from models.learned.training import (
         Fitter,
         by_record,
         evaluate_records,

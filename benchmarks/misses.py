@@ -170,7 +170,7 @@ def split_reader(args):
     """The checkpoint's diagnoser, reading whole records as diagnosis.py --cnn-whole does,
     its run's ``--split`` rows and those records' arrays."""
     from datasets.store import load_arrays
-    from models.cnn_diagnoser import CNNDiagnoser
+    from models.learned.cnn_diagnoser import CNNDiagnoser
 
     cnn = CNNDiagnoser.from_checkpoint(args.checkpoint)
     if cnn.model_.fixed_length is None:

@@ -29,8 +29,8 @@ from pathlib import Path
 import numpy as np
 
 from datasets import rig_records
-from models.recordings import read_recording
-from models.rig_classifier import CLASSES, RigClassifier, feature_names
+from models.recordings.read import read_recording
+from models.rig.classifier import CLASSES, RigClassifier, feature_names
 
 ROOT = Path(__file__).resolve().parent.parent
 CHECKPOINT = "rig_classifier.npz"

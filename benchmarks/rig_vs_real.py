@@ -14,11 +14,11 @@ record is as long as the real one (``--duration`` cuts both to their first secon
 One function, :func:`measure`, is applied to the real signal and to the simulated
 one (converted to g), so both are measured the same way:
 
-- the line test of ``python -m models.diagnose`` (:func:`models.line_test.analyse`,
+- the line test of ``python -m models.diagnose`` (:func:`models.classical.line_test.analyse`,
   defaults: cepstral prewhitening, envelope of the whole band, one Hann periodogram):
   its verdict and the strength of each family's fundamental (the strongest envelope
   line within +-2 % of it over the median of the lines within +-f0/2, in dB;
-  :func:`models.line_test.line_strength`);
+  :func:`models.classical.line_test.line_strength`);
 - the same strength and the frequency found at the fault family's lines: the
   fundamental, its 2nd and 3rd harmonics, and for the inner race (shaft) and the
   ball (cage) the fundamental's first modulation sidebands;
@@ -59,8 +59,8 @@ import scipy.stats
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 import sim  # noqa: E402
-from models import line_test  # noqa: E402
-from models.recordings import InputError, read_recording  # noqa: E402
+from models.classical import line_test  # noqa: E402
+from models.recordings.read import InputError, read_recording  # noqa: E402
 from sim.bearing_kinematics import SYMBOLS  # noqa: E402
 from sim.parameters import ParameterError  # noqa: E402
 from sim.rig import LBF  # noqa: E402
@@ -296,10 +296,10 @@ def run(specs, folder: Path, full: bool, duration: float | None = None):
         out.append(entry)
     data = {"schema": SCHEMA, "source": "full recordings" if full else "tests/data excerpts",
             "slip_rms": SLIP_RMS,
-            "method": {"line_test": "models.line_test.analyse (cepstral prewhitening, "
+            "method": {"line_test": "models.classical.line_test.analyse (cepstral prewhitening, "
                        "whole band, Hann periodogram of the envelope)",
-                       "strength": "models.line_test.line_strength: strongest line within "
-                       f"+-{100 * line_test.SLIP:g} % (+1 line) over the median within "
+                       "strength": "models.classical.line_test.line_strength: strongest line "
+                       f"within +-{100 * line_test.SLIP:g} % (+1 line) over the median within "
                        "+-f/2 [dB]",
                        "kurtosis": "scipy.stats.kurtosis (excess, Fisher)",
                        "crest": "max |x - mean| / rms(x - mean)"},

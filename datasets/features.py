@@ -286,7 +286,7 @@ def record_log_spectrum(x, nfft: int, bins: int, floor_db: float = -60.0) -> np.
     :func:`record_power` (DC left out; bin k at k / nfft of the sampling rate,
     e.g. order k / 8 at 1024 samples per revolution and nfft = 8192), each bin
     in dB re the power of all bins but DC, floored at ``floor_db``, then
-    scaled as :meth:`models.cnn1d.WDCNN.log_spectrum` scales its input: 0 at
+    scaled as :meth:`models.learned.cnn1d.WDCNN.log_spectrum` scales its input: 0 at
     the floor, 1 for a bin holding all the power.
 
     Raises

@@ -26,7 +26,7 @@ one record as measured, in this order:
 
 Noise is not added here: :class:`datasets.torch_dataset.IASDataset` adds it
 (training, evaluation) and the benchmark adds its own (a seeded stream of its
-own), before the record comes in. :class:`models.cnn_diagnoser.CNNDiagnoser`
+own), before the record comes in. :class:`models.learned.cnn_diagnoser.CNNDiagnoser`
 and IASDataset both call this class; a test holds their inputs equal.
 Torch-free, like :mod:`datasets.features`.
 """

@@ -24,7 +24,7 @@ What an item goes through, in this order:
    same noise in every process and on every access; :meth:`set_epoch`
    changes it (augmentation);
 3. the rest is :class:`datasets.preprocess.Preprocessor`'s, the path
-   :class:`models.cnn_diagnoser.CNNDiagnoser` reads records by too: the
+   :class:`models.learned.cnn_diagnoser.CNNDiagnoser` reads records by too: the
    ``scalars`` of the whole noisy record in time; angular resampling
    (``order_domain=True``) to ``samples_per_rev`` samples per carrier
    revolution, with the *measured* (noisy) record as its own angle

@@ -37,7 +37,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 from datasets.features import record_log_spectrum  # noqa: E402
 from datasets.splits import split_records  # noqa: E402
 from datasets.torch_dataset import IASDataset  # noqa: E402
-from models.cnn1d import WDCNN  # noqa: E402
+from models.learned.cnn1d import WDCNN  # noqa: E402
 
 KINDS = {"distributed_inner": 0, "distributed_outer": 1}
 CROP, NFFT, BINS = 2560, 8192, 512

@@ -254,7 +254,7 @@ DIAGNOSE_CASES = [c for c in CASES if c not in ("foreign_hdf5", "nan_reference")
 @pytest.mark.parametrize("case", DIAGNOSE_CASES)
 def test_models_diagnose_exits_2_with_one_line_on_a_dataset_file(bad, case, monkeypatch,
                                                                  capsys):
-    from models import diagnose
+    from models.recordings import diagnose
 
     monkeypatch.setattr(diagnose, "analyse", no_work)
     argv = [str(bad[case]), "--row", str(ROW.get(case, 0)), "--bearing", "planet_6305",
@@ -313,7 +313,7 @@ RECORDINGS = [
 def test_models_diagnose_exits_2_with_one_line_on_a_bad_recording(name, kind, variable,
                                                                   match, tmp_path,
                                                                   monkeypatch, capsys):
-    from models import diagnose
+    from models.recordings import diagnose
 
     path = tmp_path / name
     _recording(path, kind)

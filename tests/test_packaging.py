@@ -29,7 +29,15 @@ def test_every_config_folder_is_a_package_of_the_wheel():
     listed = {p for p in tool["packages"] if p.startswith(config_files.INSTALLED_PACKAGE)}
     assert listed == folders
     for package in set(tool["packages"]) - listed:
-        assert (ROOT / package / "__init__.py").is_file(), package
+        assert ROOT.joinpath(*package.split("."), "__init__.py").is_file(), package
+
+
+def test_every_python_package_is_in_the_wheel():
+    """A subpackage left out of the list would be missing from a non-editable install."""
+    listed = set(_setuptools()["packages"])
+    for top in ("sim", "datasets", "models", "reproduction"):
+        for init in (ROOT / top).rglob("__init__.py"):
+            assert ".".join(init.parent.relative_to(ROOT).parts) in listed, init
 
 
 def test_the_source_tree_configs_come_first(monkeypatch):

@@ -176,8 +176,8 @@ def test_the_published_schema2_checkpoint_is_the_recipe_of_record():
 
     from omegaconf import OmegaConf
 
-    from models.checkpoint import load_checkpoint
-    from models.cnn_diagnoser import CNNDiagnoser
+    from models.learned.checkpoint import load_checkpoint
+    from models.learned.cnn_diagnoser import CNNDiagnoser
 
     state = load_checkpoint(PUBLISHED / "checkpoints/best.pt")
     assert "optimizer" not in state

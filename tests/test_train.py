@@ -15,8 +15,8 @@ from hydra import compose, initialize_config_dir
 import train
 from datasets.store import load_arrays
 from models.base import Records
-from models.checkpoint import load_checkpoint
-from models.cnn_diagnoser import CNNDiagnoser
+from models.learned.checkpoint import load_checkpoint
+from models.learned.cnn_diagnoser import CNNDiagnoser
 from tests.conftest import load_benchmark, load_experiment
 
 REPO = Path(__file__).resolve().parents[1]
@@ -221,7 +221,7 @@ def test_order_domain_and_split_by_operating(learnable, tmp_path):
 
 
 def test_the_spectral_network_trains_and_its_checkpoint_reloads(learnable, tmp_path):
-    from models.cnn_diagnoser import CNNDiagnoser
+    from models.learned.cnn_diagnoser import CNNDiagnoser
 
     cfg = compose_train(learnable, "data.order_domain=true", "data.samples_per_rev=1024",
                         "data.length=256", "model=wdcnn_spectral", "model.net.channels=[8,16]",
@@ -234,7 +234,7 @@ def test_the_spectral_network_trains_and_its_checkpoint_reloads(learnable, tmp_p
 
 
 def test_the_welch_network_trains_on_crops_and_reads_longer_records(learnable, tmp_path):
-    from models.cnn_diagnoser import CNNDiagnoser
+    from models.learned.cnn_diagnoser import CNNDiagnoser
 
     cfg = compose_train(learnable, "data.order_domain=true", "data.samples_per_rev=1024",
                         "data.length=256", "model=wdcnn_welch", "model.net.channels=[8,16]",
@@ -290,7 +290,7 @@ def test_the_welch_network_trains_on_crops_and_reads_longer_records(learnable, t
 
     # The published checkpoint (no training state) scores as the run's own, from a run
     # directory of its own that holds the run's splits.
-    from models import checkpoint
+    from models.learned import checkpoint
 
     published = tmp_path / "published"
     assert checkpoint.main([best, str(published / "checkpoints" / "best.pt")]) == 0

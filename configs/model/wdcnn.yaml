@@ -1,4 +1,4 @@
-# WDCNN-style 1D-CNN (models/cnn1d.py): a wide first kernel, batch norm, max pooling,
+# WDCNN-style 1D-CNN (models/learned/cnn1d.py): a wide first kernel, batch norm, max pooling,
 # global average pooling, a presence head (sigmoid per kind) and a contribution head
 # (softmax over the kinds present). Inputs must be at least WDCNN.min_length() samples:
 # 512 with these settings.

@@ -1,4 +1,4 @@
-# wdcnn_spectral with Welch's averaging in its spectral branch (models/cnn1d.py): the mean,
+# wdcnn_spectral with Welch's averaging in its spectral branch (models/learned/cnn1d.py): the mean,
 # over 2048-sample segments every 256 samples (2 carrier revolutions every quarter
 # revolution in the order domain at 1024 samples per revolution), of their log spectra.
 # The bins stay orders k / 2, but the network takes any input of at least one segment, so

@@ -72,7 +72,7 @@ def test_the_whole_record_resolves_lines_that_a_two_revolution_segment_merges():
     2048-sample segments (bins of 0.5 orders) show none."""
     import torch
 
-    from models.cnn1d import WDCNN
+    from models.learned.cnn1d import WDCNN
 
     theta = np.arange(5 * 1024) / 1024  # revolutions
     x = np.sin(2 * np.pi * 11.0 * theta) + np.sin(2 * np.pi * 11.5 * theta + 1.0)

@@ -8,8 +8,8 @@ import pytest
 import sim
 from datasets.store import load_arrays
 from models.base import Records, best_threshold
-from models.coherence import CoherenceDiagnoser
-from models.envelope import EnvelopeDiagnoser
+from models.classical.coherence import CoherenceDiagnoser
+from models.classical.envelope import EnvelopeDiagnoser
 from models.metrics import evaluate
 from sim import analysis
 
@@ -96,7 +96,7 @@ def test_the_f1_and_the_accuracy_best_thresholds():
 
 
 def test_the_signatures_span_the_waviness_orders_the_ball_s_even_ones():
-    from models.coherence import DATASET_ORDERS, signature_faults
+    from models.classical.coherence import DATASET_ORDERS, signature_faults
 
     kinds = [kind for kind, _ in signature_faults()]
     assert kinds == list(sim.FAULT_KINDS)  # the seed paper's: one signature a kind

@@ -1,4 +1,5 @@
-"""Calibration of the presence probabilities (models.calibration): ECE, temperature, figure."""
+"""Calibration of the presence probabilities (models.learned.calibration): ECE, temperature,
+figure."""
 
 import json
 import math
@@ -9,7 +10,7 @@ from matplotlib.image import imread
 from scipy.special import expit, logit
 from sklearn.metrics import log_loss
 
-from models.calibration import (
+from models.learned.calibration import (
     apply_temperature,
     calibration_report,
     expected_calibration_error,

@@ -1,5 +1,6 @@
-"""The 1D-CNN (models/cnn1d.py), its training loop (models/training.py), checkpoints
-(models/checkpoint.py) and its diagnoser (models/cnn_diagnoser.py)."""
+"""The 1D-CNN (models/learned/cnn1d.py), its training loop (models/learned/training.py),
+checkpoints (models/learned/checkpoint.py) and its diagnoser
+(models/learned/cnn_diagnoser.py)."""
 
 from __future__ import annotations
 
@@ -10,11 +11,17 @@ import torch
 from datasets.features import window_starts
 from datasets.torch_dataset import IASDataset
 from models.base import Records
-from models.checkpoint import load_checkpoint, save_checkpoint
-from models.cnn1d import WDCNN, masked_shares
-from models.cnn_diagnoser import CNNDiagnoser
+from models.learned.checkpoint import load_checkpoint, save_checkpoint
+from models.learned.cnn1d import WDCNN, masked_shares
+from models.learned.cnn_diagnoser import CNNDiagnoser
+from models.learned.training import (
+    ArrayItems,
+    Fitter,
+    carve_validation,
+    diagnosis_loss,
+    evaluate_records,
+)
 from models.metrics import evaluate
-from models.training import ArrayItems, Fitter, carve_validation, diagnosis_loss, evaluate_records
 
 FS, N_SAMPLES = 5120.0, 1024
 FREQS = np.array([170.0, 290.0, 410.0, 530.0, 650.0, 770.0])

@@ -1,10 +1,10 @@
-"""models.cnn_ensemble: members averaged per record as one network's windows are."""
+"""models.learned.cnn_ensemble: members averaged per record as one network's windows are."""
 
 import numpy as np
 import pytest
 
-from models.cnn_diagnoser import CNNDiagnoser
-from models.cnn_ensemble import CNNEnsemble
+from models.learned.cnn_diagnoser import CNNDiagnoser
+from models.learned.cnn_ensemble import CNNEnsemble
 from tests.models.test_cnn import learnable
 
 NET = {"first_kernel": 32, "first_stride": 8, "channels": (8, 16, 16, 16),

@@ -1,10 +1,10 @@
-"""models.diagnose and its parts (models.recordings, models.diagnose_setup,
-models.line_test): verdicts on real recordings, every input format, bad input, and
+"""models.diagnose and its parts (models.recordings.read, models.recordings.setup,
+models.classical.line_test): verdicts on real recordings, every input format, bad input, and
 agreement with the envelope baseline.
 
 The real recordings are the excerpts in tests/data/ (see its README). A fault family
 is reported when its line clears the command's threshold (ALPHA = 0.01, see
-models/line_test.py); the test asks in addition that each known fault clear it
+models/classical/line_test.py); the test asks in addition that each known fault clear it
 by ``MARGIN_DB``, chosen once for all files: 3 dB, a factor 2 in line power,
 so that a drift of the analysis is caught before it flips a verdict.
 """
@@ -22,12 +22,13 @@ import scipy.io
 import scipy.stats
 
 import sim
-from models import diagnose, line_test
 from models.base import Records
-from models.diagnose import diagnose_file
-from models.diagnose_setup import setup
-from models.envelope import carrier_frequencies, family_features
-from models.recordings import InputError, read_recording
+from models.classical import line_test
+from models.classical.envelope import carrier_frequencies, family_features
+from models.recordings import diagnose
+from models.recordings.diagnose import diagnose_file
+from models.recordings.read import InputError, read_recording
+from models.recordings.setup import setup
 from sim import PARTS, analysis
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -69,7 +70,7 @@ def test_the_cwru_ball_record_is_reported_as_no_race_fault():
 
 
 def test_without_prewhitening_the_ball_record_shows_an_outer_race_line():
-    # The reason for prewhitening (models/line_test.py, step 1): in the band of largest
+    # The reason for prewhitening (models/classical/line_test.py, step 1): in the band of largest
     # spectral kurtosis of the raw signal, 118.mat's line at BPFO clears the threshold,
     # while the known faults keep their verdicts.
     raw = {name: diagnose_file(DATA / f"{name}.npz", bearing=BEARINGS[name.split("_")[0]],
@@ -350,8 +351,10 @@ def test_python_m_models_diagnose_prints_json_and_writes_the_figure(tmp_path):
 def test_models_diagnose_still_offers_the_calls_callers_import_from_it():
     # The readers and the setup moved to modules of their own; callers of
     # models.diagnose keep working.
-    from models import diagnose_setup, recordings
+    from models import errors
+    from models.recordings import read
+    from models.recordings import setup as setup_module
 
-    assert diagnose.read_recording is recordings.read_recording
-    assert diagnose.setup is diagnose_setup.setup
-    assert diagnose.InputError is recordings.InputError
+    assert diagnose.read_recording is read.read_recording
+    assert diagnose.setup is setup_module.setup
+    assert diagnose.InputError is read.InputError is errors.InputError

@@ -17,10 +17,10 @@ from threadpoolctl import threadpool_limits
 import train
 from datasets.labels import class_id, class_name
 from datasets.store import load_arrays
-from models import predict
 from models.base import Records
-from models.checkpoint import load_checkpoint, save_checkpoint
-from models.rig_classifier import CLASSES, RigClassifier
+from models.learned.checkpoint import load_checkpoint, save_checkpoint
+from models.recordings import predict
+from models.rig.classifier import CLASSES, RigClassifier
 from sim import FAULT_KINDS
 from tests.test_train import compose_train, schema2_dataset  # noqa: F401 - a fixture
 
@@ -117,7 +117,7 @@ def test_the_rig_classifier_refuses_what_it_was_not_trained_for(capsys, tmp_path
 
 
 def feature_count_names(clf: RigClassifier) -> list[str]:
-    from models.rig_classifier import feature_names
+    from models.rig.classifier import feature_names
 
     return feature_names(clf.harmonics)
 
@@ -164,7 +164,7 @@ def check_verdicts(report, scores, thresholds):
 
 
 def test_the_ias_cnn_diagnoses_each_window_as_a_record(capsys, cnn_runs, record, tmp_path):
-    from models.cnn_diagnoser import CNNDiagnoser
+    from models.learned.cnn_diagnoser import CNNDiagnoser
 
     ckpt = cnn_runs["plain"]
     diag = CNNDiagnoser.from_checkpoint(ckpt, device="cpu")
@@ -229,7 +229,7 @@ def test_the_ias_cnn_refuses_other_inputs(capsys, cnn_runs, record, tmp_path):
 
 def test_a_stored_reference_network_needs_the_units_healthy_recording(capsys, cnn_runs,
                                                                      record):
-    from models.cnn_diagnoser import CNNDiagnoser
+    from models.learned.cnn_diagnoser import CNNDiagnoser
 
     ckpt = cnn_runs["stored"]
     line = refused(capsys, record["path"], "--checkpoint", ckpt)

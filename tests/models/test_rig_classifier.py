@@ -1,4 +1,4 @@
-"""models.rig_classifier: the window classifier trained on the simulated rig."""
+"""models.rig.classifier: the window classifier trained on the simulated rig."""
 
 from dataclasses import replace
 from pathlib import Path
@@ -8,7 +8,7 @@ import pytest
 
 import sim
 from datasets import rig_records as rr
-from models.rig_classifier import CLASSES, RigClassifier, feature_names
+from models.rig.classifier import CLASSES, RigClassifier, feature_names
 
 CHECKPOINT = (Path(__file__).resolve().parents[2] / "docs" / "real_data" / "rig_classifier"
               / "rig_classifier.npz")

@@ -5,8 +5,8 @@ import pytest
 
 from datasets.store import load_arrays
 from models.base import Records
+from models.classical.trees import TreeDiagnoser, record_features
 from models.metrics import evaluate
-from models.trees import TreeDiagnoser, record_features
 
 # Small trees on the tiny set, so that the face tests cost little.
 SMALL = {"max_iter": 30, "min_samples_leaf": 3}

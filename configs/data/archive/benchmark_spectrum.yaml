@@ -6,7 +6,7 @@
 # over its own 2.5 to 5 revolutions and zero-padded to 8192 angle samples (8 revolutions),
 # so bin k stands at order k / 8; bins 1-512 reach order 64, above the race wavinesses'
 # lines (orders 4-22, experiments/fault_lines.py). The network reads it through a branch of
-# its own (models/cnn1d.py, record_spectrum_bins). The trunk and the Welch branch still read
+# its own (models/learned/cnn1d.py, record_spectrum_bins). The trunk and the Welch branch still read
 # 2560-sample crops in training and whole records in the benchmark (--cnn-whole).
 defaults:
   - /data/archive/benchmark@_here_

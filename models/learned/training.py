@@ -1,4 +1,4 @@
-"""The training loop of the 1D-CNN, shared by :class:`models.cnn_diagnoser.CNNDiagnoser`
+"""The training loop of the 1D-CNN, shared by :class:`models.learned.cnn_diagnoser.CNNDiagnoser`
 and ``train.py``.
 
 - :func:`diagnosis_loss`, the objective: binary cross-entropy with logits on
@@ -6,7 +6,7 @@ and ``train.py``.
   the mean squared error of the contributions, over the kinds truly present
   only (absent kinds, healthy records and records without contribution
   labels add nothing). Contributions come from the contribution head through
-  :func:`models.cnn1d.masked_shares`, a softmax over the present kinds: the
+  :func:`models.learned.cnn1d.masked_shares`, a softmax over the present kinds: the
   true kinds in training, the kinds judged present at prediction, so a
   diagnosis's contributions are 0 where absent and sum to 1 over the present
   kinds by construction;
@@ -25,7 +25,7 @@ and ``train.py``.
   :func:`seed_everything`, :func:`rng_state`, :func:`set_rng_state`,
   :func:`deterministic`.
 
-Checkpoints are written and read by :mod:`models.checkpoint`.
+Checkpoints are written and read by :mod:`models.learned.checkpoint`.
 """
 
 from __future__ import annotations
@@ -44,7 +44,7 @@ import torch.utils.data
 
 from datasets.labels import N_KINDS
 
-from .base import Diagnosis, best_threshold
+from ..base import Diagnosis, best_threshold
 from .cnn1d import masked_shares
 
 EXTRA_INPUTS = ("scalars", "record_spectrum")
@@ -333,7 +333,7 @@ def evaluate_records(agg: dict) -> dict:
     Records without contribution labels (NaN: ``contributions: false``
     datasets) are left out of the contribution MAEs, NaN when no record has them.
     """
-    from .metrics import evaluate
+    from ..metrics import evaluate
 
     return evaluate(agg["diagnosis"], agg["kinds"], agg["contributions"])
 
@@ -354,7 +354,7 @@ def evaluation_row(collected: dict, threshold=0.5, prefix: str = "val_") -> dict
 class Fitter:
     """The epoch loop: train, validate, schedule, keep the best, stop early.
 
-    Used by :meth:`models.cnn_diagnoser.CNNDiagnoser.fit` (in memory) and by
+    Used by :meth:`models.learned.cnn_diagnoser.CNNDiagnoser.fit` (in memory) and by
     ``train.py`` (which writes the metrics and checkpoints in ``on_epoch``).
     :meth:`state_dict` holds everything needed to continue exactly: the network, optimizer,
     scheduler and gradient scaler, the epoch, the best value so far, the

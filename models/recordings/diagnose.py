@@ -2,13 +2,13 @@
 
 Reads a vibration or IAS recording (.mat, .npy, .npz, .csv, a simulation
 record of :mod:`sim.record`, a row of a :mod:`datasets` file;
-:mod:`models.recordings`), computes the bearing's fault frequencies
-(:mod:`models.diagnose_setup`: a bearing of :data:`sim.bearings.NAMED_BEARINGS`
+:mod:`models.recordings.read`), computes the bearing's fault frequencies
+(:mod:`models.recordings.setup`: a bearing of :data:`sim.bearings.NAMED_BEARINGS`
 or given by its numbers), demodulates the signal and judges each fault family
-in its envelope spectrum (:mod:`models.line_test`, whose docstring states the
+in its envelope spectrum (:mod:`models.classical.line_test`, whose docstring states the
 method and its thresholds). The command prints a table (or, with ``--json``,
 the same as JSON) and writes the envelope spectrum as a figure with every
-family marked (:mod:`models.diagnose_figure`). :func:`diagnose_file` is the
+family marked (:mod:`models.recordings.figure`). :func:`diagnose_file` is the
 library call, the command a thin wrapper of it.
 
 Exit status: 0 on success, 2 on bad input (one line on stderr, before any
@@ -26,10 +26,11 @@ from sim.bearing_kinematics import FAMILIES, LABELS
 from sim.bearings import NAMED_BEARINGS, TURNING
 from sim.parameters import PARTS, ParameterError
 
-from .diagnose_figure import write_figure
-from .diagnose_setup import Setup, setup
-from .line_test import ALPHA, PREWHITENING, analyse, check_band, choose_prewhitening
-from .recordings import InputError, Recording, read_recording
+from ..classical.line_test import ALPHA, PREWHITENING, analyse, check_band, choose_prewhitening
+from ..errors import InputError
+from .figure import write_figure
+from .read import Recording, read_recording
+from .setup import Setup, setup
 
 __all__ = ["InputError", "Recording", "Setup", "add_recording_arguments", "diagnose_file",
            "format_report", "main", "read_recording", "setup"]
@@ -46,23 +47,23 @@ def diagnose_file(path, *, variable=None, row=None, band=None, prewhiten=None, o
     variable, row
         See :func:`read_recording`.
     band : None, "auto", "full", "sk" or (float, float)
-        Demodulation band (:func:`models.line_test.choose_band`); None chooses it.
+        Demodulation band (:func:`models.classical.line_test.choose_band`); None chooses it.
     prewhiten : None, "auto", "cepstrum" or "none"
-        Cepstral prewhitening (:func:`models.line_test.choose_prewhitening`); None
+        Cepstral prewhitening (:func:`models.classical.line_test.choose_prewhitening`); None
         chooses it.
     out : path-like, optional
         Folder of the figure (default: the current one).
     figure : bool
         Write the figure ``<out>/<stem>_envelope.png``.
     **options
-        :func:`models.diagnose_setup.setup`'s keywords (fs, shaft_hz, shaft_rpm,
+        :func:`models.recordings.setup.setup`'s keywords (fs, shaft_hz, shaft_rpm,
         ias, bearing, balls, ball_d, pitch_d, contact_deg, turning, outer_hz).
 
     Returns
     -------
     dict
         JSON-ready: ``recording``, ``shaft``, ``bearing``, ``kinematics``, what
-        :func:`models.line_test.analyse` reports (``band``, ``method``,
+        :func:`models.classical.line_test.analyse` reports (``band``, ``method``,
         ``families``, ``faults``, ``verdict``) and ``figure`` (its path, or None).
 
     Raises
@@ -138,7 +139,7 @@ def add_recording_arguments(ap: argparse.ArgumentParser, *, ias: bool = True
                             ) -> argparse.ArgumentParser:
     """Add the recording, sampling-rate, shaft-speed and bearing options to a parser.
 
-    The options :func:`read_recording` and :func:`models.diagnose_setup.setup` read,
+    The options :func:`read_recording` and :func:`models.recordings.setup.setup` read,
     shared by ``python -m models.diagnose`` and ``python -m models.predict``: the
     positional ``file``, ``--variable``, ``--row``, ``--fs`` [Hz], one of
     ``--shaft-hz`` [Hz], ``--shaft-rpm`` [rpm] (and ``--ias`` where ``ias``),

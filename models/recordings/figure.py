@@ -1,6 +1,6 @@
 """The figure of a diagnosis: the recording's spectrum and its envelope spectrum.
 
-:func:`write_figure` draws what :func:`models.line_test.analyse` measured:
+:func:`write_figure` draws what :func:`models.classical.line_test.analyse` measured:
 every family's search window, its kinematic harmonics and the line found.
 """
 
@@ -14,7 +14,7 @@ from sim import analysis
 from sim.bearing_kinematics import FAMILIES, LABELS, SYMBOLS, BearingKinematics
 from sim.parameters import PARTS
 
-from .line_test import ALPHA, DRAWN_HARMONICS, SLIP
+from ..classical.line_test import ALPHA, DRAWN_HARMONICS, SLIP
 
 COLOURS = {"inner": "tab:blue", "outer": "tab:red", "ball": "tab:green", "cage": "tab:brown"}
 """Colour of each family of :data:`sim.bearing_kinematics.FAMILIES`."""
@@ -47,7 +47,7 @@ def write_figure(path, x, fs: float, kinematics: BearingKinematics, report: dict
     kinematics : sim.bearing_kinematics.BearingKinematics
         The fault frequencies it was judged at [Hz].
     report, spectra : dict
-        What :func:`models.line_test.analyse` returned.
+        What :func:`models.classical.line_test.analyse` returned.
     title : str
         The figure's title.
     dpi : int

@@ -1,14 +1,14 @@
 """The 1D-CNN as a diagnoser: the fit / predict face of :mod:`models.base`.
 
 :class:`CNNDiagnoser` has the face of every diagnoser: ``fit(records,
-labels)`` trains :class:`models.cnn1d.WDCNN` in memory on
+labels)`` trains :class:`models.learned.cnn1d.WDCNN` in memory on
 :class:`~models.base.Records`, with a validation split carved from the
 training records (stratified by compound class) for early stopping and the
 choice of the best epoch, through the loop ``train.py`` runs too
-(:mod:`models.training`); ``predict(records)`` returns a
+(:mod:`models.learned.training`); ``predict(records)`` returns a
 :class:`~models.base.Diagnosis`. :meth:`CNNDiagnoser.from_checkpoint` loads a
 network trained by ``train.py`` (or saved by :meth:`CNNDiagnoser.save`,
-:mod:`models.checkpoint`) so that it can be benchmarked on Records like the
+:mod:`models.learned.checkpoint`) so that it can be benchmarked on Records like the
 baselines.
 
 Each record is read by :class:`datasets.preprocess.Preprocessor`, the path
@@ -21,7 +21,7 @@ low-passed below the angle sampling's Nyquist frequency first); the
 ``healthy_reference`` a second row, its residual against the healthy gearbox
 at its operating condition; a centre crop to ``length``, windows of
 ``window`` samples every ``hop``, each normalized on its own samples. A
-record's scores are the mean of its windows' scores (:func:`models.training.by_record`).
+record's scores are the mean of its windows' scores (:func:`models.learned.training.by_record`).
 """
 
 from __future__ import annotations
@@ -36,7 +36,7 @@ from datasets.features import check_record_spectrum, check_scalars
 from datasets.labels import N_KINDS
 from datasets.preprocess import Prepared, Preprocessor
 
-from .base import Diagnosis, Records, check_criterion, check_labels
+from ..base import Diagnosis, Records, check_criterion, check_labels
 from .checkpoint import load_checkpoint, save_checkpoint
 from .cnn1d import WDCNN, tied_to_length
 from .training import (
@@ -123,11 +123,11 @@ class CNNDiagnoser:
         needs ``Records.references``); each record's residual against it is
         read as a second row of the record spectrum.
     net : dict, optional
-        Keyword arguments of :class:`models.cnn1d.WDCNN` (``n_scalars`` and
+        Keyword arguments of :class:`models.learned.cnn1d.WDCNN` (``n_scalars`` and
         ``record_spectrum_bins`` follow ``scalars`` and ``record_spectrum``).
     epochs, batch_size, lr, weight_decay : training settings (AdamW, cosine schedule).
     contribution_weight : float
-        Weight of the contribution loss (:func:`models.training.diagnosis_loss`).
+        Weight of the contribution loss (:func:`models.learned.training.diagnosis_loss`).
     val_fraction : float
         Share of the training records held out (stratified by class) to
         choose the best epoch and stop early; 0 trains all epochs on all.
@@ -391,7 +391,7 @@ class CNNDiagnoser:
         """Per record, in order: presence scores (n, 6) and contribution logits (n, 6).
 
         Means over a record's windows, before any threshold
-        (:func:`models.training.diagnosis_of` makes the diagnosis of them).
+        (:func:`models.learned.training.diagnosis_of` makes the diagnosis of them).
         """
         self._check_fitted()
         if self.fs_ is not None and records.fs != self.fs_:

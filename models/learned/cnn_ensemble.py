@@ -1,7 +1,7 @@
 """Several trained CNNs read as one diagnoser: their outputs averaged per record.
 
 Members are averaged the way one network's windows of a record are
-(:func:`models.training.by_record`): the mean of their presence scores
+(:func:`models.learned.training.by_record`): the mean of their presence scores
 against the thresholds, and the softmax, over the kinds judged present, of
 the mean of their contribution logits. An ensemble of one is its member.
 Members should come from runs on the same split (the benchmark checks it).
@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .base import Diagnosis, Records, check_criterion, check_labels
+from ..base import Diagnosis, Records, check_criterion, check_labels
 from .cnn_diagnoser import CNNDiagnoser
 from .training import diagnosis_of, tuned_thresholds
 

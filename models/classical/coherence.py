@@ -30,7 +30,7 @@ import sim
 from sim import FAULT_KINDS
 from sim.analysis import fault_contributions
 
-from .base import (
+from ..base import (
     Diagnosis,
     Records,
     best_threshold,

@@ -1,20 +1,21 @@
 """Diagnose one recording with a trained classifier: ``python -m models.predict FILE
 --checkpoint CKPT`` or :func:`predict_file`.
 
-The recording is read as :mod:`models.diagnose` reads it (:func:`models.recordings.read_recording`,
-the same options: :func:`models.diagnose.add_recording_arguments`). The checkpoint says
-which classifier it is, and so what the recording must be:
+The recording is read as :mod:`models.recordings.diagnose` reads it
+(:func:`models.recordings.read.read_recording`, the same options:
+:func:`models.recordings.diagnose.add_recording_arguments`). The checkpoint says which
+classifier it is, and so what the recording must be:
 
-- a **rig classifier** (:class:`models.rig_classifier.RigClassifier`, an ``.npz`` from
+- a **rig classifier** (:class:`models.rig.classifier.RigClassifier`, an ``.npz`` from
   ``RigClassifier.save``): an accelerometer channel of a bearing whose inner race turns
   at the shaft speed, with its sampling rate (``--fs`` or the file's), the shaft speed
   (``--shaft-hz``, ``--shaft-rpm`` or the file's) and the bearing (``--bearing NAME`` or
   ``--balls``, ``--ball-d``, ``--pitch-d``, ``--contact-deg``), all within what the
   checkpoint was trained for. The recording is cut into the checkpoint's windows, each
   classified; the report gives the share of windows of each class of
-  :data:`models.rig_classifier.CLASSES` and the verdict, the majority class.
+  :data:`models.rig.classifier.CLASSES` and the verdict, the majority class.
 - a **planet-bearing IAS CNN** (a ``train.py`` or ``CNNDiagnoser.save`` checkpoint,
-  :class:`models.cnn_diagnoser.CNNDiagnoser`): the carrier IAS [rad/s] at the
+  :class:`models.learned.cnn_diagnoser.CNNDiagnoser`): the carrier IAS [rad/s] at the
   checkpoint's sampling rate and, as its ``meta["preprocess"]`` says, the operating
   condition (``--input-rpm`` [rpm], ``--load-torque`` [N m]: a ``load_torque`` scalar
   needs the torque, a simulated healthy reference both, one of its conditions) or the
@@ -26,7 +27,7 @@ which classifier it is, and so what the recording must be:
   where the share is at least one half) and the compound type of those verdicts.
 
 Every input the checkpoint does not read, or reads otherwise, is refused before any
-work with an :class:`models.recordings.InputError` naming the option or field and what
+work with an :class:`models.errors.InputError` naming the option or field and what
 is accepted. Exit status: 0 on success, 2 on bad input (one line on stderr).
 """
 
@@ -43,9 +44,10 @@ import numpy as np
 
 from sim import FAULT_KINDS
 
+from ..errors import InputError
 from .diagnose import add_recording_arguments, report_or_refuse
-from .diagnose_setup import setup
-from .recordings import InputError, read_recording
+from .read import read_recording
+from .setup import setup
 
 __all__ = ["KINDS", "ORDER_MARGIN", "format_report", "main", "predict_file",
            "read_checkpoint", "window_samples"]
@@ -75,7 +77,7 @@ def read_checkpoint(path):
     -------
     (str, dict)
         ``"rig_classifier"`` and its meta, or ``"ias_cnn"`` and its ``meta``
-        (:meth:`models.cnn_diagnoser.CNNDiagnoser.meta`).
+        (:meth:`models.learned.cnn_diagnoser.CNNDiagnoser.meta`).
 
     Raises
     ------
@@ -88,14 +90,14 @@ def read_checkpoint(path):
     try:  # both kinds are zip files; the rig classifier's holds a 'meta' array
         with np.load(path, allow_pickle=False) as data:
             if "meta" in getattr(data, "files", ()):
-                from .rig_classifier import FORMAT
+                from ..rig.classifier import FORMAT
 
                 meta = json.loads(str(data["meta"]))
                 if meta.get("format") == FORMAT:
                     return "rig_classifier", meta
     except (OSError, ValueError, zipfile.BadZipFile):
         pass
-    from .checkpoint import load_checkpoint
+    from ..learned.checkpoint import load_checkpoint
 
     try:
         state = load_checkpoint(path)
@@ -132,7 +134,7 @@ def _sampling_rate(rec, fs) -> float:
 def _predict_rig(checkpoint, meta, rec, fs, options) -> dict:
     import sim
 
-    from .rig_classifier import CLASSES, FS_TOLERANCE, GEOMETRY, RigClassifier, geometry
+    from ..rig.classifier import CLASSES, FS_TOLERANCE, GEOMETRY, RigClassifier, geometry
 
     if rec.quantity == "ias" or rec.case is not None:
         raise InputError(f"{rec.file}: {rec.variable} is "
@@ -330,9 +332,9 @@ def _predict_cnn(checkpoint, meta, rec, fs, options, device) -> dict:
 
     from datasets.labels import class_id, class_name
 
-    from .base import Records
-    from .cnn_diagnoser import CNNDiagnoser
-    from .training import diagnosis_of
+    from ..base import Records
+    from ..learned.cnn_diagnoser import CNNDiagnoser
+    from ..learned.training import diagnosis_of
 
     try:
         diag = CNNDiagnoser.from_checkpoint(checkpoint, device=device)
@@ -371,18 +373,18 @@ def predict_file(path, checkpoint, *, variable=None, row=None, fs=None, device="
     Parameters
     ----------
     path : path-like
-        The recording (:func:`models.recordings.read_recording`).
+        The recording (:func:`models.recordings.read.read_recording`).
     checkpoint : path-like
         A rig classifier (``.npz``) or an IAS CNN checkpoint (module docstring).
     variable, row
-        See :func:`models.recordings.read_recording` (``variable`` names the
+        See :func:`models.recordings.read.read_recording` (``variable`` names the
         ``reference``'s signal too).
     fs : float, optional
         Sampling rate [Hz], where the file holds none (or to override it).
     device : str
         The CNN's device: ``"auto"``, ``"cpu"`` or ``"cuda"``.
     **options
-        For a rig classifier: :func:`models.diagnose_setup.setup`'s ``shaft_hz`` [Hz],
+        For a rig classifier: :func:`models.recordings.setup.setup`'s ``shaft_hz`` [Hz],
         ``shaft_rpm`` [rpm], ``bearing``, ``balls``, ``ball_d`` [m], ``pitch_d`` [m],
         ``contact_deg`` [deg]. For an IAS CNN: ``input_rpm`` [rpm], ``load_torque``
         [N m], ``reference`` (path of the unit's healthy IAS recording), ``record_s``

@@ -4,7 +4,7 @@ Given a signal, its sampling rate and the bearing's fault frequencies
 (:class:`sim.bearing_kinematics.BearingKinematics`), it demodulates the
 signal and judges each family of :data:`sim.parameters.PARTS` (inner race,
 outer race, ball) in the envelope spectrum; the cage line is measured for
-information. :mod:`models.diagnose` is the command and library call around it.
+information. :mod:`models.recordings.diagnose` is the command and library call around it.
 
 Method
 ------
@@ -21,7 +21,7 @@ Method
    modulation of the race frequencies decide the verdict (it reports CWRU
    118.mat, a ball fault, as an outer-race fault; docs/REAL_DATA.md). An IAS
    (``--ias``, and our own records' IAS channels) is neither prewhitened nor
-   band-passed, as the envelope baseline (:mod:`models.envelope`) does: the
+   band-passed, as the envelope baseline (:mod:`models.classical.envelope`) does: the
    drivetrain low-passes the impacts, there is no resonance to pick.
    ``--prewhiten cepstrum|none`` and ``--band LO HI|full|sk`` override.
 2. **Envelope spectrum.** :func:`sim.analysis.envelope_spectrum` (one Hann
@@ -38,7 +38,7 @@ Method
    harmonic of one family can stand in another's window. The levels of the
    first 5 harmonics at the kinematic frequencies are reported too
    (``harmonics_db``), computed exactly as the envelope baseline's features
-   (:func:`models.envelope.family_features`), so that the command and the
+   (:func:`models.classical.envelope.family_features`), so that the command and the
    benchmark agree.
 4. **Threshold.** One number, the false-alarm probability ``ALPHA`` = 0.01
    per fault family and recording, chosen a priori, sets two thresholds, and a
@@ -77,7 +77,7 @@ from sim import analysis
 from sim.bearing_kinematics import FAMILIES, LABELS, SYMBOLS, BearingKinematics
 from sim.parameters import PARTS
 
-from .recordings import InputError
+from ..errors import InputError
 
 SLIP = 0.02
 """Half-width of the search window of a fundamental, relative to it (slip and speed error)."""
@@ -133,7 +133,7 @@ def line_strength(f, p, f0):
 
 
 def baseline_levels(f, p, f0, fm, harmonics=BASELINE_HARMONICS):
-    """Levels [dB] at k f0, k = 1..harmonics, as :func:`models.envelope.family_features`.
+    """Levels [dB] at k f0, k = 1..harmonics, as :func:`models.classical.envelope.family_features`.
 
     The largest line within one line of k f0 over the median within +-f0/2 (two
     lines excluded); None where k f0 plus the sideband spacing fm passes the
@@ -243,7 +243,7 @@ def analyse(x, fs: float, kinematics: BearingKinematics, *, quantity: str = "sig
     fs : float
         Its sampling rate [Hz].
     kinematics : sim.bearing_kinematics.BearingKinematics
-        The bearing's fault frequencies [Hz] (:func:`models.diagnose_setup.setup`).
+        The bearing's fault frequencies [Hz] (:func:`models.recordings.setup.setup`).
     quantity : str
         ``acceleration``, ``ias`` or ``signal``: an IAS is neither prewhitened
         nor band-passed unless asked (module docstring, step 1).

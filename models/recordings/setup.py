@@ -1,10 +1,10 @@
 """Sampling rate, shaft speed, bearing and fault frequencies of a recording: :func:`setup`.
 
-What the line test (:mod:`models.line_test`) needs besides the signal. The
+What the line test (:mod:`models.classical.line_test`) needs besides the signal. The
 bearing is a name of the one registry, :data:`sim.bearings.NAMED_BEARINGS`, or
 its geometry given by numbers; its fault frequencies come from
 :func:`sim.bearing_kinematics.bearing_kinematics`. Every failure is an
-:class:`models.recordings.InputError` naming the option or the file.
+:class:`models.errors.InputError` naming the option or the file.
 """
 
 from __future__ import annotations
@@ -16,8 +16,9 @@ from sim.bearing_kinematics import BearingKinematics, bearing_kinematics, check_
 from sim.bearings import NAMED_BEARINGS, TURNING, named_bearing
 from sim.parameters import PARTS, ParameterError
 
-from .line_test import DRAWN_HARMONICS
-from .recordings import InputError, Recording
+from ..classical.line_test import DRAWN_HARMONICS
+from ..errors import InputError
+from .read import Recording
 
 MIN_PERIODS = 20
 """Fewest periods of the lowest fault frequency accepted in a record (the local

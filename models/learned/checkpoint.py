@@ -2,9 +2,9 @@
 
 A checkpoint is a dict saved by :func:`torch.save` with ``format`` =
 :data:`CHECKPOINT_FORMAT` beside what its writer puts in: ``train.py`` the
-:meth:`models.training.Fitter.state_dict` (network, optimizer, scheduler,
+:meth:`models.learned.training.Fitter.state_dict` (network, optimizer, scheduler,
 scaler, epoch, best value, history, RNG states), the run's ``config`` and
-``meta``; :meth:`models.cnn_diagnoser.CNNDiagnoser.save` the network and
+``meta``; :meth:`models.learned.cnn_diagnoser.CNNDiagnoser.save` the network and
 ``meta``. ``meta`` is what a diagnoser needs to read records as the network
 was trained to: the network's keyword arguments, the input length, fs, the
 thresholds and the preprocessing settings (``preprocess``: those of
@@ -15,7 +15,7 @@ order-domain resampling takes the measured (noisy) record itself as its angle
 reference in training, evaluation and inference alike. A network trained
 before that change (2026-12-18: ``train.py`` runs with ``data.order_domain``
 and noise) was trained and evaluated on records resampled at their clean
-record's angle, while :class:`~models.cnn_diagnoser.CNNDiagnoser` (the
+record's angle, while :class:`~models.learned.cnn_diagnoser.CNNDiagnoser` (the
 benchmark) has always read them at their own; what such a checkpoint's
 network sees at inference is unchanged. The clean and the measured angle
 differ little: by at most 0.12 of an angle step at -10 dB on 32 records of the
@@ -86,7 +86,7 @@ def publish_checkpoint(source, destination) -> Path:
 
 
 def main(argv=None) -> int:
-    """``python -m models.checkpoint SOURCE DESTINATION``: :func:`publish_checkpoint`."""
+    """``python -m models.learned.checkpoint SOURCE DESTINATION``: :func:`publish_checkpoint`."""
     import argparse
 
     parser = argparse.ArgumentParser(description=publish_checkpoint.__doc__.splitlines()[0])

@@ -26,7 +26,7 @@ import sim
 from sim import FAULT_KINDS, PARTS, analysis
 from sim.parameters import part_of
 
-from .base import (
+from ..base import (
     Diagnosis,
     Records,
     best_threshold,

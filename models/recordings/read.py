@@ -15,6 +15,11 @@ from pathlib import Path
 
 import numpy as np
 
+from ..errors import InputError
+
+__all__ = ["FS_KEYS", "HZ_KEYS", "MIN_SAMPLES", "RPM_KEYS", "InputError", "Recording",
+           "read_recording"]
+
 FS_KEYS = ("fs", "sr", "sampling_rate", "sample_rate", "samplerate")
 """Names of a stored sampling rate [Hz] (case-insensitive)."""
 HZ_KEYS = ("shaft_hz", "rate")
@@ -23,10 +28,6 @@ RPM_KEYS = ("rpm", "shaft_rpm")
 """Names of a stored shaft speed [rpm]."""
 MIN_SAMPLES = 64
 """Fewest samples a signal may have."""
-
-
-class InputError(ValueError):
-    """Bad input: the message names what is wrong (exit status 2)."""
 
 
 @dataclass

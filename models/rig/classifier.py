@@ -9,10 +9,10 @@ on:
    the whole band where ``band`` is None);
 2. for each fault family (inner race, outer race, ball) at the bearing's kinematic
    frequency for the shaft speed given (:class:`sim.bearing_kinematics.BearingKinematics`):
-   the strength of its fundamental within +-2 % (:func:`models.line_test.line_strength`,
+   the strength of its fundamental within +-2 % (:func:`models.classical.line_test.line_strength`,
    dB over the local background) and, at the multiples of where that line was found,
    the levels of its first ``harmonics`` lines and strongest sidebands
-   (:func:`models.envelope.family_levels`, dB over the local background);
+   (:func:`models.classical.envelope.family_levels`, dB over the local background);
 3. the kurtosis of the prewhitened window and of the raw one.
 
 Every feature is a ratio (dB over a background, a kurtosis): the units, the gain and
@@ -43,8 +43,8 @@ from sim import analysis
 from sim.bearing_kinematics import BearingKinematics, bearing_kinematics
 from sim.parameters import PARTS
 
-from .envelope import family_levels
-from .line_test import line_strength
+from ..classical.envelope import family_levels
+from ..classical.line_test import line_strength
 
 CLASSES = ("healthy", "inner", "outer", "ball")
 """Labels, in the order of :meth:`RigClassifier.predict_proba`'s columns (as

@@ -40,7 +40,7 @@ from sklearn.base import BaseEstimator, TransformerMixin
 import sim
 from sim import FAULT_KINDS, PARTS, analysis
 
-from .base import (
+from ..base import (
     Diagnosis,
     Records,
     best_threshold,

@@ -1,0 +1,13 @@
+"""The learned diagnoser: the 1D-CNN and what trains, stores and calibrates it.
+
+- :mod:`~models.learned.cnn1d`: the network (WDCNN-style, multi-task);
+- :mod:`~models.learned.training`: its training loop (shared by ``train.py`` and
+  :class:`~models.learned.cnn_diagnoser.CNNDiagnoser`);
+- :mod:`~models.learned.checkpoint`: checkpoints, written atomically;
+- :mod:`~models.learned.cnn_diagnoser`: the network with the fit / predict face of
+  :mod:`models.base`; :mod:`~models.learned.cnn_ensemble`: several, averaged;
+- :mod:`~models.learned.calibration`: calibration of the presence probabilities.
+
+Every module here but ``calibration`` imports torch; the public names are listed by
+:mod:`models` (imported lazily).
+"""
