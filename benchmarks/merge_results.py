@@ -6,10 +6,10 @@ For methods run apart on the same test split: the CNN on one machine, the
 baselines on another, or the baselines again with other options. Each file
 gives its rows of the named methods (all of them without ``:``), in order.
 Writes ``results.md``, ``results.json`` and ``accuracy_vs_snr.png`` into
-``--out``, as ``diagnosis.py`` does. Refused, before anything is written: a
-row (split, method, SNR) given twice, a split scored on different numbers of
-records or with different noise definitions in two files (not one test
-split), and a method a file does not hold.
+``--out``, as ``diagnosis.py`` does; each row keeps its run's ``provenance``.
+Refused, before anything is written: a row (split, method, SNR) given twice, a
+split scored on different numbers of records or with different noise definitions in
+two files (not one test split), and a method a file does not hold.
 """
 
 from __future__ import annotations

@@ -10,7 +10,9 @@ one seed only: its test speeds do not depend on the seed); its figures are
 given as the mean and the half-range, (max - min) / 2, over those seeds,
 beside their own values.
 Writes ``results.md``, ``results.json`` and ``accuracy_vs_snr.png`` (exact
-match against SNR, one panel per split, bars over the seeds) into ``--out``.
+match against SNR, one panel per split, bars over the seeds) into ``--out``;
+each row's ``provenance`` is the commit it was joined at and, under ``seeds``, the
+provenance of the row of each seed that holds it.
 Refused, before anything is written: fewer than two files, a file with none
 of the first's rows, and files whose rows set the noise on different powers.
 """
@@ -27,7 +29,13 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from benchmarks.diagnosis import snr_cell, snr_heading, split_panels, split_title  # noqa: E402
+from benchmarks.diagnosis import (  # noqa: E402
+    commit_state,
+    snr_cell,
+    snr_heading,
+    split_panels,
+    split_title,
+)
 
 FIGURES = ("exact_match", "macro_f1", "mean_auroc", "contribution_mae",
            "contribution_mae_compound", "ece_after", "seconds_per_record")
@@ -74,7 +82,8 @@ def spread_rows(runs) -> list[dict]:
         values = [figures_of(r) for r in holding]
         row = {"split": key[0], "method": key[1], "snr_db": key[2],
                "noise_on": runs[0][0].get("noise_on"), "seeds": len(holding),
-               "n_test": [r["n_test"] for r in holding]}
+               "n_test": [r["n_test"] for r in holding],
+               "provenance": {"seeds": [r.get("provenance") for r in holding]}}
         for name in FIGURES:
             v = np.array([f[name] for f in values], float)
             finite = v[np.isfinite(v)]
@@ -155,6 +164,9 @@ def main(argv=None) -> int:
     except (OSError, ValueError, KeyError) as err:
         print(f"seed_spread: error: {err}", file=sys.stderr)
         return 2
+    here = commit_state()
+    for row in rows:
+        row["provenance"] = {**here, **row["provenance"]}
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     (out / "results.json").write_text(json.dumps(rows, indent=1) + "\n")

@@ -1,9 +1,14 @@
 """The published benchmark tables are their JSON's: every committed ``results.md``
-regenerates from its ``results.json`` byte for byte, and the README's table of record
-holds the figures of ``docs/benchmark/schema2/seeds/results.json``."""
+regenerates from its ``results.json`` byte for byte, each row names where it came from
+(the commit, the sha256 of the checkpoints and splits it used: they match the published
+files), and the tables of record in ``README.md`` and ``docs/benchmark/README.md`` hold
+the figures of ``docs/benchmark/schema2/seeds/results.json``."""
 
+import hashlib
 import json
 import math
+import re
+import subprocess
 from pathlib import Path
 
 import pytest
@@ -43,3 +48,104 @@ def test_the_readme_table_is_the_seeds_json():
                      if r["split"] == "operating" and r["method"] == method}
         shown = [c.strip().strip("*") for c in cells[5].split("/")]
         assert shown == [spread.cell(operating[s]["exact_match"]) for s in (math.inf, 0.0)]
+
+
+def _blocks(provenance):
+    """A row's provenance and, for a row joined over seeds, each seed's row's."""
+    yield provenance
+    for inner in provenance.get("seeds", ()):
+        yield from _blocks(inner)
+
+
+def _rows():
+    return [(path, row) for path in PUBLISHED for row in json.loads(path.read_text())]
+
+
+def test_every_row_names_its_commit_and_what_it_scored():
+    for path, row in _rows():
+        where = f"{path.relative_to(ROOT)}: {row['split']} {row['method']} {row['snr_db']}"
+        assert "provenance" in row, where
+        if "seeds" in row:  # benchmarks/seed_spread.py: each seed's row's provenance
+            assert len(row["provenance"]["seeds"]) == row["seeds"], where
+        for block in _blocks(row["provenance"]):
+            assert re.fullmatch("[0-9a-f]{40}", block["commit"] or ""), where
+            if "seeds" not in block:  # benchmarks/diagnosis.py (and merge_results.py)
+                assert isinstance(block["checkpoints"], dict), where
+                assert isinstance(block["splits"], dict), where
+                assert row["method"] == "cnn" or not block["checkpoints"], where
+
+
+def test_the_hashes_are_those_of_the_published_files():
+    """A checkpoint or splits file named under docs/ and present must hash as recorded
+    (one elsewhere, such as outputs/, is a local run's, not checked)."""
+    checked = set()
+    for path, row in _rows():
+        for block in _blocks(row["provenance"]):
+            for name, digest in {**block.get("checkpoints", {}),
+                                 **block.get("splits", {})}.items():
+                file = ROOT / name
+                if digest is None or not name.startswith("docs/") or not file.is_file():
+                    continue
+                assert hashlib.sha256(file.read_bytes()).hexdigest() == digest, (
+                    f"{path.relative_to(ROOT)} names {name} with another sha256")
+                checked.add(name)
+    # not vacuous: the benchmark of record names its published CNN and its splits
+    assert {"docs/benchmark/schema2/cnn_unit_seed0/checkpoints/best.pt",
+            "docs/benchmark/schema2/cnn_unit_seed0/splits.json",
+            "docs/benchmark/schema2/cnn_operating/splits.json"} <= checked
+
+
+def _git(*argv) -> subprocess.CompletedProcess:
+    return subprocess.run(["git", "-C", str(ROOT), *argv], capture_output=True, text=True)
+
+
+def test_each_commit_is_in_the_repositorys_history():
+    try:
+        inside = _git("rev-parse", "--is-inside-work-tree").stdout.strip() == "true"
+    except OSError:  # no git at all
+        inside = False
+    if not inside or not (ROOT / ".git").exists():
+        pytest.skip("not a git checkout: the commits cannot be looked up")
+    if _git("rev-parse", "--is-shallow-repository").stdout.strip() == "true":
+        pytest.skip("a shallow clone: older commits are not in it")
+    commits = {block["commit"] for _, row in _rows() for block in _blocks(row["provenance"])}
+    for commit in sorted(commits):
+        assert _git("cat-file", "-e", f"{commit}^{{commit}}").returncode == 0, commit
+        assert _git("merge-base", "--is-ancestor", commit, "HEAD").returncode == 0, commit
+
+
+def _table_lines(text: str, heading: str) -> list[str]:
+    """The lines of the first table after ``heading``."""
+    lines = text[text.index(heading):].splitlines()
+    start = next(i for i, line in enumerate(lines) if line.startswith("|"))
+    end = next(i for i in range(start, len(lines)) if not lines[i].startswith("|"))
+    return lines[start:end]
+
+
+def test_the_benchmark_index_tables_are_the_seeds_json():
+    """docs/benchmark/README.md's tables of record, split by unit and by operating
+    condition: exact match clean to -5 dB, mean AUROC clean / 0 dB, contribution MAE
+    clean (compounds), and the range of ms per record, from the seeds' JSON."""
+    spread = load_benchmark("seed_spread")
+    rows = json.loads((ROOT / "docs/benchmark/schema2/seeds/results.json").read_text())
+    text = (ROOT / "docs/benchmark/README.md").read_text()
+    labels = {"cnn": "| CNN (`experiment=benchmark_schema2", "trees": "| gradient-boosted",
+              "envelope": "| envelope", "coherence": "| coherence, orders 6-12"}
+    for split, heading in (("unit", "**Split by unit.**"),
+                           ("operating", "**Split by operating condition.**")):
+        table = _table_lines(text, heading)
+        for method, label in labels.items():
+            line, = (x for x in table if x.startswith(label))
+            cells = [c.strip().replace("*", "") for c in line.split("|")[2:-1]]
+            mine = {r["snr_db"]: r for r in rows if r["split"] == split
+                    and r["method"] == method}
+            clean = mine[math.inf]
+            where = (split, method)
+            assert cells[:4] == [spread.cell(mine[s]["exact_match"])
+                                 for s in (math.inf, 10.0, 0.0, -5.0)], where
+            assert cells[4] == (f"{clean['mean_auroc']['mean']:.3f} / "
+                                f"{mine[0.0]['mean_auroc']['mean']:.3f}"), where
+            assert cells[5] == (f"{spread.cell(clean['contribution_mae'])} "
+                                f"({clean['contribution_mae_compound']['mean']:.3f})"), where
+            ms = [v * 1e3 for r in mine.values() for v in r["seconds_per_record"]["values"]]
+            assert cells[6] == f"{min(ms):.0f}-{max(ms):.0f}", where

@@ -35,11 +35,18 @@ def test_rows_join_over_seeds_as_mean_and_half_range(tmp_path):
     one = spread.spread_rows([runs[0] + [operating], runs[1]])[-1]
     assert one["seeds"] == 1 and spread.cell(one["exact_match"]) == "0.600"
     for k, rows_k in enumerate([runs[0] + [operating], runs[1]]):
+        for r in rows_k:
+            r["provenance"] = {"commit": f"{k}" * 40, "checkpoints": {f"s{k}.pt": "ab"}}
         (tmp_path / f"s{k}.json").write_text(json.dumps(rows_k))
     out = tmp_path / "out"
     assert spread.main([str(tmp_path / "s0.json"), str(tmp_path / "s1.json"),
                         "--out", str(out)]) == 0
     saved = json.loads((out / "results.json").read_text())
+    here = load_benchmark("diagnosis").commit_state()
+    for r in saved:  # the commit it was joined at, and each seed's row's own provenance
+        held = [0, 1] if r["seeds"] == 2 else [0]
+        assert r["provenance"] == {**here, "seeds": [
+            {"commit": f"{k}" * 40, "checkpoints": {f"s{k}.pt": "ab"}} for k in held]}
     assert spread.table(saved) + "\n" == (out / "results.md").read_text()  # byte for byte
     assert "| unit | cnn | clean | 0.920 ± 0.020 |" in (out / "results.md").read_text()
     assert "| operating | cnn | clean | 0.600 |" in (out / "results.md").read_text()

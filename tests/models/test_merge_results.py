@@ -14,6 +14,8 @@ def _row(method, snr, n_test=1500, split="record", noise_on="record", exact=0.5)
 
 
 def _write(path, rows):
+    for r in rows:  # the run's provenance, as benchmarks/diagnosis.py writes it
+        r.setdefault("provenance", {"commit": path.stem * 40, "checkpoints": {}, "splits": {}})
     path.write_text(json.dumps(rows))
     return str(path)
 
@@ -29,6 +31,8 @@ def test_the_named_methods_of_each_file_make_one_table_and_figure(tmp_path):
     rows = json.loads((out / "results.json").read_text())
     assert [(r["method"], r["exact_match"]) for r in rows] == [
         ("cnn", 0.8), ("coherence", 0.3), ("envelope", 0.1)]
+    # each row keeps the provenance of the run it comes from
+    assert [r["provenance"]["commit"] for r in rows] == ["a" * 40, "b" * 40, "b" * 40]
     assert "| record | coherence | 0 | 0.300 |" in (out / "results.md").read_text()
     assert (out / "accuracy_vs_snr.png").stat().st_size > 0
 
