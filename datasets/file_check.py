@@ -23,6 +23,8 @@ inside h5py halfway through the work. In order:
    every sample of ``signals`` and ``references``: read in blocks of rows of about
    :data:`SCAN_BYTES`, so memory stays small and the cost is one read of the signals.
    A chunk that cannot be read (a corrupt file) is reported here too.
+   :func:`read_rows` reads and checks chosen rows only (:func:`datasets.store.load_arrays`
+   checks the rest without ``scan_samples`` and then the rows it reads, as it reads them).
 """
 
 from __future__ import annotations
@@ -279,30 +281,77 @@ def _record(f: h5py.File, row: int) -> str:
 
 def _scan(path, f: h5py.File, name: str) -> None:
     """Every sample of ``f[name]`` finite and readable, a block of rows at a time."""
+    read_rows(path, f, name, keep=False)
+
+
+def read_rows(path, f: h5py.File, name: str, rows=None, *, keep: bool = True):
+    """Rows of a 2-D dataset of samples (``signals``, ``references``), each checked finite
+    and readable as :func:`check_dataset_file`'s scan checks every row.
+
+    Only the rows asked for are read: each run of consecutive rows as one slice, in
+    blocks of about :data:`SCAN_BYTES`.
+
+    Parameters
+    ----------
+    path : path-like
+        The file's name, for the messages.
+    f : h5py.File
+        The file, open.
+    name : str
+        The dataset, (n, n_samples).
+    rows : array_like of int, optional
+        Distinct rows in increasing order; all if None.
+    keep : bool
+        Return the rows read; else only check them (one block in memory at a time).
+
+    Returns
+    -------
+    numpy.ndarray or None
+        ``(len(rows), n_samples)`` in the dataset's dtype, with ``keep``.
+
+    Raises
+    ------
+    DatasetFileError
+        Naming the file, the first bad row and its record, for a row that holds NaN or
+        infinite samples or cannot be read.
+    """
     ds = f[name]
     n, m = ds.shape
-    if not n * m:
-        return
-    rows = max(1, SCAN_BYTES // (m * ds.dtype.itemsize))
-    buffer = np.empty((min(rows, n), m), ds.dtype)
-    for start in range(0, n, rows):
-        block = buffer[:min(rows, n - start)]
-        try:
-            ds.read_direct(block, np.s_[start:start + len(block)])
-        except OSError as err:
-            row = _unreadable_row(ds, start, start + len(block))
-            raise DatasetFileError(
-                f"{path}: {name} row {row} ({_record(f, row)}) cannot be read ({err}): the "
-                f"file is corrupt; copy it again or {REGENERATE}") from None
-        finite = np.isfinite(block).all(axis=1)
-        if not finite.all():
-            k = int(np.argmin(finite))
-            nan = int(np.isnan(block[k]).sum())
-            what = f"{nan} NaN" if nan else f"{int(np.isinf(block[k]).sum())} infinite"
-            raise DatasetFileError(
-                f"{path}: {name} row {start + k} ({_record(f, start + k)}) holds {what} "
-                f"samples of {m}: the generator writes finite records only, so the file "
-                f"was altered or is corrupt; {REGENERATE}")
+    rows = np.arange(n) if rows is None else np.asarray(rows, dtype=np.int64)
+    out = np.empty((rows.size, m), ds.dtype) if keep else None
+    if not rows.size * m:
+        return out
+    per_block = max(1, SCAN_BYTES // (m * ds.dtype.itemsize))
+    buffer = None if keep else np.empty((min(per_block, rows.size), m), ds.dtype)
+    runs = np.flatnonzero(np.diff(rows) != 1) + 1  # where a run of consecutive rows starts
+    for first, stop in zip(np.r_[0, runs], np.r_[runs, rows.size], strict=True):
+        for at in range(int(first), int(stop), per_block):
+            size = min(per_block, int(stop) - at)
+            block = out[at:at + size] if keep else buffer[:size]
+            _read_block(path, f, ds, name, block, int(rows[at]))
+    return out
+
+
+def _read_block(path, f: h5py.File, ds: h5py.Dataset, name: str, block: np.ndarray,
+                start: int) -> None:
+    """Read rows ``start:start + len(block)`` of ``ds`` into ``block``, and check them."""
+    m = block.shape[1]
+    try:
+        ds.read_direct(block, np.s_[start:start + len(block)])
+    except OSError as err:
+        row = _unreadable_row(ds, start, start + len(block))
+        raise DatasetFileError(
+            f"{path}: {name} row {row} ({_record(f, row)}) cannot be read ({err}): the "
+            f"file is corrupt; copy it again or {REGENERATE}") from None
+    finite = np.isfinite(block).all(axis=1)
+    if not finite.all():
+        k = int(np.argmin(finite))
+        nan = int(np.isnan(block[k]).sum())
+        what = f"{nan} NaN" if nan else f"{int(np.isinf(block[k]).sum())} infinite"
+        raise DatasetFileError(
+            f"{path}: {name} row {start + k} ({_record(f, start + k)}) holds {what} "
+            f"samples of {m}: the generator writes finite records only, so the file "
+            f"was altered or is corrupt; {REGENERATE}")
 
 
 def _unreadable_row(ds: h5py.Dataset, start: int, stop: int) -> int:

@@ -58,7 +58,7 @@ import numpy as np
 
 from sim import FAULT_KINDS
 
-from .file_check import check_dataset_file
+from .file_check import check_dataset_file, read_rows
 from .file_layout import (
     LABEL_DTYPES,
     READABLE_VERSIONS,  # noqa: F401 - offered here, where the docs name it
@@ -409,7 +409,8 @@ def load_arrays(path, rows=None, *, references: bool = False) -> dict:
         A file written by :func:`assemble` (schema 2.0, or 1.1 read with the fields it
         has: see :func:`schema1_fields`).
     rows : array_like of int, optional
-        Which records (rows), in that order; all if None.
+        Which records (rows), in that order (repeats allowed); all if None. Only these
+        rows' samples are read (each distinct row once, consecutive rows as one slice).
     references : bool
         Also return the healthy references (``references``); an error for a file
         without them.
@@ -428,14 +429,17 @@ def load_arrays(path, rows=None, *, references: bool = False) -> dict:
     Raises
     ------
     datasets.file_check.DatasetFileError
-        A StoreError naming the file and what is wrong, before anything is read: not a
-        dataset file, cut short, a field missing or of the wrong shape or dtype,
-        non-finite samples, an unreadable schema version, or ``references`` asked of
-        a file without them.
+        A StoreError naming the file and what is wrong, before anything is returned: not
+        a dataset file, cut short, a field missing or of the wrong shape or dtype, an
+        unreadable schema version, or ``references`` asked of a file without them (all
+        before any sample is read); a row asked for whose samples (or its reference's,
+        asked for or not) are not finite or cannot be read.
+    IndexError
+        For a row outside the file.
     """
     import sim
 
-    check_dataset_file(path, references=references)
+    check_dataset_file(path, references=references, scan_samples=False)
     with h5py.File(path, "r") as f:
         version = schema_version(path, f)
         n = f["signals"].shape[0]
@@ -445,16 +449,21 @@ def load_arrays(path, rows=None, *, references: bool = False) -> dict:
         if references and "references" not in f:
             raise StoreError(f"{path} holds no references (made with dataset.reference="
                              "false, or before schema 2): accepted references=False")
-        order = np.argsort(rows)
-        sorted_rows = rows[order]
-        inverse = np.empty_like(order)
-        inverse[order] = np.arange(order.size)
+        distinct, inverse = np.unique(rows, return_inverse=True)  # h5py reads increasing
+        samples = {name: read_rows(path, f, name, distinct,
+                                   keep=name == "signals" or references)
+                   for name in ("signals", "references") if name in f}
+        in_order = np.array_equal(distinct, rows)  # increasing already: no reordering copy
 
-        def take(name):
-            return f[name][sorted_rows][inverse] if rows.size else f[name][:0]
+        def ordered(name):
+            return samples[name] if in_order else samples[name][inverse]
+
+        def take(name):  # a per-record column: small, read whole
+            return f[name][:][rows]
 
         nominal = take("records/nominal_speed")
-        out = {"signals": take("signals") + nominal[:, None], "fs": float(f.attrs["fs"]),
+        out = {"signals": ordered("signals") + nominal[:, None],
+               "fs": float(f.attrs["fs"]),
                "kinds": take("labels/kinds"), "class_id": take("labels/class_id"),
                "contributions": take("labels/contributions"),
                "operating": np.column_stack([take("operating/input_speed_rpm"),
@@ -467,7 +476,7 @@ def load_arrays(path, rows=None, *, references: bool = False) -> dict:
             out.update(contributions_coherence=out["contributions"].copy(),
                        **schema1_fields(rows.size))
         if references:
-            out["references"] = take("references") + nominal[:, None]
+            out["references"] = ordered("references") + nominal[:, None]
         first = json.loads(f["records/case"][0]) if n else None
     if first is not None:
         first.update(faults=[], name="base")
