@@ -20,7 +20,12 @@ classifier it is, and so what the recording must be:
   condition (``--input-rpm`` [rpm], ``--load-torque`` [N m]: a ``load_torque`` scalar
   needs the torque, a simulated healthy reference both, one of its conditions) or the
   unit's own healthy IAS at that condition (``--reference FILE``: a stored healthy
-  reference). The recording is cut into consecutive windows (:func:`window_samples`),
+  reference). A row of a dataset file (``FILE --row N``, a :mod:`datasets` file) holds
+  its operating condition and, where the file was made with references, its unit's
+  healthy reference: they are read from the file, and a flag given overrides the file's
+  value (the report says so in one line, ``overridden``). What is missing is refused
+  in one line naming everything the checkpoint reads. The recording is cut into
+  consecutive windows (:func:`window_samples`),
   each diagnosed as one record; the report gives, per fault kind of
   :data:`sim.FAULT_KINDS`, the share of windows in which it is present (its score above
   the checkpoint's threshold), the mean presence probability, the verdict (present
@@ -46,7 +51,7 @@ from sim import FAULT_KINDS
 
 from ..errors import InputError
 from .diagnose import add_recording_arguments, report_or_refuse
-from .read import read_recording
+from .read import Recording, read_recording
 from .setup import setup
 
 __all__ = ["KINDS", "ORDER_MARGIN", "format_report", "main", "predict_file",
@@ -267,24 +272,65 @@ def _windows(x: np.ndarray, n: int) -> np.ndarray:
     return x[:x.size // n * n].reshape(-1, n)
 
 
+CNN_INPUTS = {
+    "input_rpm": ("the input speed [rpm] of the operating condition", "VALUE",
+                  "no simulated healthy reference"),
+    "load_torque": ("the load torque [N m] of the operating condition", "VALUE",
+                    "no load_torque scalar, no simulated healthy reference"),
+    "reference": ("the unit's own healthy IAS recording at the same condition, a stored "
+                  "healthy reference", "FILE", "no stored healthy reference"),
+}
+"""What an IAS CNN may read beside the carrier IAS: what it is, the flag's value, and why
+a checkpoint that does not read it does not."""
+UNITS = {"input_rpm": "rpm", "load_torque": "N m"}
+
+
+def _file_inputs(rec) -> dict:
+    """What a row of a dataset file holds of :data:`CNN_INPUTS` (None: not held)."""
+    rpm, torque = rec.operating if rec.operating is not None else (None, None)
+    return {"input_rpm": rpm, "load_torque": torque, "reference": rec.reference}
+
+
+def _cnn_inputs(meta: dict, rec, options: dict) -> tuple[dict, dict]:
+    """The values of what the IAS CNN reads beside the IAS, a flag over the file's.
+
+    Returns ``(values, overridden)``: ``values[name]`` for each input the network reads
+    (a flag's value, else the file's); ``overridden[name] = (given, file's)`` where a flag
+    replaced what the file holds. Raises one InputError naming every flag the network
+    does not read and every input missing, with all the network reads.
+    """
+    need, held = _needs(meta["preprocess"]), _file_inputs(rec)
+    given = {name: options.get(name) for name in CNN_INPUTS}
+    read = [name for name in CNN_INPUTS if need[name]]
+    extra = [name for name in CNN_INPUTS if given[name] is not None and not need[name]]
+    missing = [name for name in read if given[name] is None and held[name] is None]
+    if extra or missing:
+        problems = [f"{_flag(n)}: not read by this IAS CNN ({CNN_INPUTS[n][2]} in its meta)"
+                    for n in extra]
+        if missing:
+            problems.append(f"{', '.join(_flag(n) for n in missing)}: missing")
+        reads = " and ".join(f"{CNN_INPUTS[n][0]} ({_flag(n)} {CNN_INPUTS[n][1]})"
+                             for n in read)
+        if rec.operating is None:  # not a dataset row
+            where = "; a row of a dataset file (FILE --row N) gives them from the file"
+        elif "reference" in missing:
+            where = f"; {rec.file} holds no healthy references"
+        else:
+            where = ""
+        raise InputError(f"{'; '.join(problems)}: this IAS CNN reads, beside the carrier IAS "
+                         f"[rad/s] at {float(meta['fs']):g} Hz, "
+                         f"{reads or 'nothing else'}{where if read else ''}")
+    values = {n: given[n] if given[n] is not None else held[n] for n in read}
+    overridden = {n: (given[n], held[n]) for n in read
+                  if given[n] is not None and held[n] is not None}
+    return values, overridden
+
+
 def _predict_cnn(checkpoint, meta, rec, fs, options, device) -> dict:
     pre = meta["preprocess"]
     need = _needs(pre)
-    for name in ("input_rpm", "load_torque", "reference"):
-        given = options.get(name) is not None
-        if given and not need[name]:
-            why = {"input_rpm": "no simulated healthy reference",
-                   "load_torque": "no load_torque scalar, no simulated healthy reference",
-                   "reference": "no stored healthy reference"}[name]
-            raise InputError(f"{_flag(name)}: not read by this IAS CNN ({why} in its meta)")
-        if need[name] and not given:
-            what = {"input_rpm": "the input speed [rpm] of the operating condition",
-                    "load_torque": "the load torque [N m] of the operating condition",
-                    "reference": "the unit's own healthy IAS recording at the same "
-                                 "condition (a stored healthy reference)"}[name]
-            raise InputError(f"{_flag(name)}: this IAS CNN reads {what}: give "
-                             f"{_flag(name)} {'FILE' if name == 'reference' else 'VALUE'}")
-    rpm, torque = options.get("input_rpm"), options.get("load_torque")
+    values, overridden = _cnn_inputs(meta, rec, options)
+    rpm, torque = values.get("input_rpm"), values.get("load_torque")
     for name, value in (("input_rpm", rpm), ("load_torque", torque)):
         if value is not None and not (isinstance(value, (int, float))
                                       and math.isfinite(value) and value >= 0):
@@ -294,9 +340,9 @@ def _predict_cnn(checkpoint, meta, rec, fs, options, device) -> dict:
         if not any(math.isclose(rpm, s, rel_tol=1e-9, abs_tol=1e-9)
                    and math.isclose(torque, t, rel_tol=1e-9, abs_tol=1e-9) for s, t in known):
             listed = ", ".join(f"({s:g} rpm, {t:g} N m)" for s, t in known[:8])
-            raise InputError(f"--input-rpm {rpm:g} --load-torque {torque:g}: accepted one of "
-                             f"the conditions of this IAS CNN's healthy reference: {listed}"
-                             f"{' ...' if len(known) > 8 else ''}")
+            raise InputError(f"--input-rpm {rpm:g} --load-torque {torque:g} (flags or the "
+                             f"file's): accepted one of the conditions of this IAS CNN's "
+                             f"healthy reference: {listed}{' ...' if len(known) > 8 else ''}")
     fs_trained = float(meta["fs"])
     fs = _ias(rec, "the recording", fs_trained, fs)
     mean = float(rec.signal.mean())
@@ -316,12 +362,19 @@ def _predict_cnn(checkpoint, meta, rec, fs, options, device) -> dict:
                          f"({rec.signal.size / fs:.4g} s): accepted >= {n} samples "
                          f"({n / fs:.4g} s), one window diagnosed as a record")
     windows = _windows(rec.signal, n)
-    references = None
+    references = reference_name = None
     if need["reference"]:
-        ref = read_recording(options["reference"], options.get("variable"))
-        _ias(ref, "the --reference", fs_trained, fs)
+        if options.get("reference") is not None:
+            ref = read_recording(options["reference"], options.get("variable"))
+            what, reference_name = "the --reference", str(options["reference"])
+        else:  # the dataset row's own
+            ref = Recording(signal=values["reference"], fs=rec.fs, shaft_hz=None,
+                            speed_source="", quantity="ias", file=rec.file,
+                            variable=rec.variable.replace("signals", "references", 1))
+            what, reference_name = "the file's reference", f"{ref.file}: {ref.variable}"
+        _ias(ref, what, fs_trained, fs)
         if ref.signal.size < n:
-            raise InputError(f"--reference {ref.file}: {ref.signal.size} samples: accepted "
+            raise InputError(f"{what} {ref.file}: {ref.signal.size} samples: accepted "
                              f">= {n} samples ({n / fs:.4g} s), one window")
         ref_windows = _windows(ref.signal, n)
         references = ref_windows[np.arange(len(windows)) % len(ref_windows)]
@@ -353,8 +406,15 @@ def _predict_cnn(checkpoint, meta, rec, fs, options, device) -> dict:
                        "input_length": int(meta["input_length"]),
                        "order_domain": bool(pre.get("order_domain"))},
         "recording": _recording(rec, fs),
-        "operating": None if operating is None else {"input_rpm": rpm, "load_torque_nm": torque},
-        "reference": None if references is None else str(options["reference"]),
+        "operating": None if operating is None else {
+            "input_rpm": rpm, "load_torque_nm": torque,
+            "from_file": [n for n in ("input_rpm", "load_torque")
+                          if n in values and options.get(n) is None]},
+        "reference": reference_name,
+        "overridden": {n: {"given": given if n != "reference" else str(given),
+                           "file": held if n != "reference" else
+                           f"{rec.file}: {rec.variable.replace('signals', 'references', 1)}"}
+                       for n, (given, held) in overridden.items()},
         "windows": {"count": len(windows), "samples": n, "duration_s": n / fs},
         "kinds": kinds, "compound_type": class_name(class_id(present)),
         "per_window": {"probabilities": scores.tolist(),
@@ -388,7 +448,8 @@ def predict_file(path, checkpoint, *, variable=None, row=None, fs=None, device="
         ``shaft_rpm`` [rpm], ``bearing``, ``balls``, ``ball_d`` [m], ``pitch_d`` [m],
         ``contact_deg`` [deg]. For an IAS CNN: ``input_rpm`` [rpm], ``load_torque``
         [N m], ``reference`` (path of the unit's healthy IAS recording), ``record_s``
-        (the window [s], :func:`window_samples`). None counts as not given.
+        (the window [s], :func:`window_samples`); a dataset row's own condition and
+        reference stand in for those not given. None counts as not given.
 
     Returns
     -------
@@ -396,7 +457,9 @@ def predict_file(path, checkpoint, *, variable=None, row=None, fs=None, device="
         JSON-ready: ``checkpoint`` (its kind), ``recording``, ``windows`` (count,
         samples, duration [s]), ``per_window``; for a rig classifier ``shaft``,
         ``bearing``, ``shares`` (per class) and ``verdict`` (``class``, ``share``);
-        for an IAS CNN ``operating``, ``reference``, ``kinds`` (per fault kind its
+        for an IAS CNN ``operating`` (``from_file``: the values the file gave),
+        ``reference``, ``overridden`` (per flag given over the file's value, ``given`` and
+        ``file``), ``kinds`` (per fault kind its
         ``share`` of windows, ``mean_probability``, ``present``, ``threshold``) and
         ``compound_type``.
 
@@ -417,7 +480,8 @@ def predict_file(path, checkpoint, *, variable=None, row=None, fs=None, device="
         _refuse_options(options, RIG_ONLY, "planet-bearing IAS CNN",
                         f"the carrier IAS [rad/s] at {float(meta['fs']):g} Hz; "
                         "--input-rpm, --load-torque, --reference as its meta says")
-    rec = read_recording(path, variable, row)
+    stored = kind == "ias_cnn" and _needs(meta["preprocess"])["reference"]
+    rec = read_recording(path, variable, row, reference=stored)
     if kind == "rig_classifier":
         return _predict_rig(checkpoint, meta, rec, fs, options)
     return _predict_cnn(checkpoint, meta, rec, fs, {**options, "variable": variable}, device)
@@ -443,9 +507,15 @@ def format_report(report: dict) -> str:
     if report["operating"] is not None:
         op = report["operating"]
         rpm = "-" if op["input_rpm"] is None else f"{op['input_rpm']:g} rpm"
-        lines.append(f"operating   {rpm}, {op['load_torque_nm']:g} N m")
+        source = " (the file's)" if op.get("from_file") else ""
+        lines.append(f"operating   {rpm}, {op['load_torque_nm']:g} N m{source}")
     if report["reference"] is not None:
         lines.append(f"reference   {report['reference']}")
+    if report.get("overridden"):  # one line: the flags given over the file's values
+        lines.append("overridden  " + "; ".join(
+            f"{_flag(n)} {e['given']} over the file's {e['file']}" if n == "reference" else
+            f"{_flag(n)} {e['given']:g} {UNITS[n]} over the file's {e['file']:g} {UNITS[n]}"
+            for n, e in report["overridden"].items()))
     lines += ["", f"{'fault kind':<20}{'share':>7}{'mean p':>8}  verdict"]
     for k, e in report["kinds"].items():
         lines.append(f"{k:<20}{e['share']:>7.2f}{e['mean_probability']:>8.3f}  "
@@ -467,11 +537,14 @@ def _parser() -> argparse.ArgumentParser:
                     help="a rig classifier (.npz of RigClassifier.save) or an IAS CNN "
                          "checkpoint (train.py, CNNDiagnoser.save)")
     ap.add_argument("--input-rpm", type=float,
-                    help="IAS CNN: the input speed of the operating condition [rpm]")
+                    help="IAS CNN: the input speed of the operating condition [rpm] "
+                         "(a dataset row's own by default)")
     ap.add_argument("--load-torque", type=float,
-                    help="IAS CNN: the load torque of the operating condition [N m]")
+                    help="IAS CNN: the load torque of the operating condition [N m] "
+                         "(a dataset row's own by default)")
     ap.add_argument("--reference", help="IAS CNN: the unit's own healthy IAS recording at "
-                                        "the same condition (a stored healthy reference)")
+                                        "the same condition (a stored healthy reference; "
+                                        "a dataset row's own by default)")
     ap.add_argument("--record-s", type=float,
                     help="IAS CNN: each window diagnosed as a record [s] (default: the "
                          "network's input length)")

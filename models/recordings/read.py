@@ -50,6 +50,13 @@ class Recording:
         The file and what was read from it.
     case : sim.Case or None
         For our own records: the gearbox and bearing they were made with.
+    operating : tuple of float or None
+        For a row of a dataset file: its operating condition, (input speed [rpm], load
+        torque [N m]).
+    reference : ndarray or None
+        For a row of a dataset file, where asked (``read_recording(..., reference=True)``)
+        and the file holds one: the row's stored healthy reference [rad/s], its unit's
+        healthy IAS at the row's condition, as many samples as ``signal``.
     """
 
     signal: np.ndarray
@@ -60,6 +67,8 @@ class Recording:
     file: str
     variable: str
     case: object = None
+    operating: tuple[float, float] | None = None
+    reference: np.ndarray | None = None
 
 
 def _scalar(value):
@@ -257,7 +266,7 @@ def _refuse_text(path, column: int, name: str, skip: int) -> None:
                                  "accepted a number in every row of a signal or time column")
 
 
-def _read_hdf5(path, variable, row) -> Recording:
+def _read_hdf5(path, variable, row, reference=False) -> Recording:
     import h5py
 
     from datasets.file_check import DatasetFileError, check_open_file, open_dataset_file
@@ -274,6 +283,7 @@ def _read_hdf5(path, variable, row) -> Recording:
             if kind == "dataset":  # whole, before a row is read; the row's samples below
                 check_open_file(path, f, scan_samples=False)
             n_rows = f["signals"].shape[0] if kind == "dataset" else None
+            reference = reference and kind == "dataset" and "references" in f
             plain = ({k: f[k][()] for k in f if isinstance(f[k], h5py.Dataset)}
                      if kind == "plain" else None)
             attrs = {k: f.attrs[k] for k in f.attrs} if kind == "plain" else None
@@ -298,15 +308,18 @@ def _read_hdf5(path, variable, row) -> Recording:
             raise InputError(f"{path}: a dataset file holds the carrier IAS only "
                              f"('signals'), not {variable!r}")
         try:
-            data = load_arrays(path, rows=[row])
+            data = load_arrays(path, rows=[row], references=reference)
         except StoreError as exc:  # it checks the file (datasets.file_check) and names it
             raise InputError(str(exc)) from None
         except OSError as exc:  # a chunk that cannot be read
             raise InputError(f"{path}: signals[{row}] cannot be read ({exc})") from None
         x = _vector(path, data["signals"][0], f"signals[{row}]")
+        rpm, torque = (float(v) for v in data["operating"][0])
         return Recording(signal=x, fs=float(data["fs"]), shaft_hz=None, speed_source="",
                          quantity="ias", file=str(path), variable=f"signals[{row}]",
-                         case=data["base_case"])
+                         case=data["base_case"], operating=(rpm, torque),
+                         reference=_vector(path, data["references"][0], f"references[{row}]")
+                         if reference else None)
     from sim.record import read_record
 
     try:
@@ -333,7 +346,7 @@ def _read_hdf5(path, variable, row) -> Recording:
                      else "acceleration", file=str(path), variable=name, case=result.case)
 
 
-def read_recording(path, variable=None, row=None) -> Recording:
+def read_recording(path, variable=None, row=None, *, reference: bool = False) -> Recording:
     """Read one signal and what the file says about it.
 
     Parameters
@@ -349,6 +362,9 @@ def read_recording(path, variable=None, row=None) -> Recording:
         ``signal``), else an error naming the choices.
     row : int, optional
         Record of a dataset file, or planet row of a per-planet channel.
+    reference : bool
+        Also read a dataset row's stored healthy reference (``Recording.reference``),
+        where the file holds references (a file without them gives None).
 
     Raises
     ------
@@ -370,7 +386,7 @@ def read_recording(path, variable=None, row=None) -> Recording:
     if suffix in readers:
         rec = readers[suffix](path, variable)
     elif suffix in (".h5", ".hdf5", ".hdf"):
-        rec = _read_hdf5(path, variable, row)
+        rec = _read_hdf5(path, variable, row, reference)
     else:
         raise InputError(f"{path}: unknown file type {suffix!r}: accepted .mat, .npy, .npz, "
                          ".csv, .h5, .hdf5")

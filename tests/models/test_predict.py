@@ -6,10 +6,12 @@ from __future__ import annotations
 
 import json
 import os
+import shutil
 import subprocess
 import sys
 from pathlib import Path
 
+import h5py
 import numpy as np
 import pytest
 from threadpoolctl import threadpool_limits
@@ -127,7 +129,7 @@ def feature_count_names(clf: RigClassifier) -> list[str]:
 @pytest.fixture(scope="module")
 def cnn_runs(schema2_dataset, tmp_path_factory, torch_one_thread):  # noqa: F811
     """Two tiny networks of one epoch: plain, and read against each record's stored
-    healthy reference."""
+    healthy reference with its load torque (what the benchmark's network reads)."""
     common = ("data.split.by=unit", "model=wdcnn_small", "data.length=512",
               "trainer.max_epochs=1", "trainer.patience=null")
     plain = tmp_path_factory.mktemp("plain")
@@ -135,7 +137,8 @@ def cnn_runs(schema2_dataset, tmp_path_factory, torch_one_thread):  # noqa: F811
     stored = tmp_path_factory.mktemp("stored")
     train.train(compose_train(schema2_dataset, *common,
                               "+data.record_spectrum={nfft:2048,bins:128}",
-                              "data.healthy_reference=stored"), stored)
+                              "data.healthy_reference=stored", "data.scalars=[load_torque]"),
+                stored)
     return {"plain": plain / "checkpoints" / "best.pt",
             "stored": stored / "checkpoints" / "best.pt"}
 
@@ -149,7 +152,8 @@ def record(schema2_dataset, tmp_path_factory):  # noqa: F811
     np.savez(out / "record.npz", signal=arrays["signals"][0], fs=fs)
     np.savez(out / "reference.npz", signal=arrays["references"][0], fs=fs)
     return {"path": out / "record.npz", "reference": out / "reference.npz", "fs": fs,
-            "signal": arrays["signals"][0], "healthy": arrays["references"][0]}
+            "signal": arrays["signals"][0], "healthy": arrays["references"][0],
+            "load_torque": float(arrays["operating"][0, 1])}
 
 
 def check_verdicts(report, scores, thresholds):
@@ -232,15 +236,84 @@ def test_a_stored_reference_network_needs_the_units_healthy_recording(capsys, cn
     from models.learned.cnn_diagnoser import CNNDiagnoser
 
     ckpt = cnn_runs["stored"]
+    # Everything missing in one line, with all the network reads.
     line = refused(capsys, record["path"], "--checkpoint", ckpt)
-    assert "--reference: this IAS CNN reads the unit's own healthy IAS recording" in line
+    assert ("--load-torque, --reference: missing: this IAS CNN reads, beside the carrier "
+            "IAS [rad/s] at 5120 Hz, the load torque [N m] of the operating condition "
+            "(--load-torque VALUE) and the unit's own healthy IAS recording at the same "
+            "condition, a stored healthy reference (--reference FILE); a row of a dataset "
+            "file (FILE --row N) gives them from the file") in line
+    line = refused(capsys, record["path"], "--checkpoint", ckpt, "--input-rpm", "600",
+                   "--load-torque", "20")
+    assert ("--input-rpm: not read by this IAS CNN (no simulated healthy reference in its "
+            "meta); --reference: missing: this IAS CNN reads") in line
+    torque = record["load_torque"]
     code, out, _ = run(capsys, record["path"], "--checkpoint", ckpt, "--device", "cpu",
-                       "--reference", record["reference"], "--record-s", "0.4", "--json")
+                       "--reference", record["reference"], "--load-torque", torque,
+                       "--record-s", "0.4", "--json")
     assert code == 0
     report = json.loads(out)
+    assert report["operating"] == {"input_rpm": None, "load_torque_nm": torque,
+                                   "from_file": []}
+    assert report["overridden"] == {}
     diag = CNNDiagnoser.from_checkpoint(ckpt, device="cpu")
     scores = diag.record_outputs(Records(record["signal"][None], record["fs"],
+                                         operating=np.array([[np.nan, torque]]),
                                          references=record["healthy"][None]))[0]
     np.testing.assert_allclose(report["per_window"]["probabilities"], scores, rtol=1e-5,
                                atol=1e-7)
     check_verdicts(report, scores, diag.thresholds_)
+
+
+def test_a_dataset_row_brings_its_condition_and_healthy_reference(capsys, cnn_runs,
+                                                                  schema2_dataset,  # noqa: F811
+                                                                  tmp_path):
+    """The README's line, ``python -m models.predict FILE --row N --checkpoint CKPT``, on a
+    row of a dataset file: the row's load torque and stored reference are read from the
+    file, and the scores are those of the same record with the flags given."""
+    ckpt, row = cnn_runs["stored"], 3
+    arrays = load_arrays(schema2_dataset, rows=[row], references=True)
+    fs, torque = float(arrays["fs"]), float(arrays["operating"][0, 1])
+    code, out, _ = run(capsys, schema2_dataset, "--row", row, "--checkpoint", ckpt)
+    assert code == 0
+    assert f"operating   -, {torque:g} N m (the file's)" in out
+    assert f"reference   {schema2_dataset}: references[{row}]" in out
+    assert "overridden" not in out
+    code, out, _ = run(capsys, schema2_dataset, "--row", row, "--checkpoint", ckpt, "--json")
+    report = json.loads(out)
+    assert report["operating"]["from_file"] == ["load_torque"] and report["overridden"] == {}
+    # The same record and reference as files of their own, the condition as a flag.
+    np.savez(tmp_path / "row.npz", signal=arrays["signals"][0], fs=fs)
+    np.savez(tmp_path / "reference.npz", signal=arrays["references"][0], fs=fs)
+
+    def explicit(load_torque):
+        code, out, _ = run(capsys, tmp_path / "row.npz", "--checkpoint", ckpt, "--json",
+                           "--load-torque", load_torque, "--reference",
+                           tmp_path / "reference.npz")
+        assert code == 0
+        return json.loads(out)
+
+    np.testing.assert_allclose(report["per_window"]["probabilities"],
+                               explicit(torque)["per_window"]["probabilities"], rtol=1e-6)
+    # A flag overrides the file's value, and the output says so in one line.
+    code, out, _ = run(capsys, schema2_dataset, "--row", row, "--checkpoint", ckpt,
+                       "--load-torque", torque + 30)
+    assert code == 0
+    assert [line for line in out.splitlines() if line.startswith("overridden")] == [
+        f"overridden  --load-torque {torque + 30:g} N m over the file's {torque:g} N m"]
+    code, out, _ = run(capsys, schema2_dataset, "--row", row, "--checkpoint", ckpt, "--json",
+                       "--load-torque", torque + 30)
+    report = json.loads(out)
+    assert report["overridden"] == {"load_torque": {"given": torque + 30, "file": torque}}
+    assert report["operating"]["from_file"] == []
+    np.testing.assert_allclose(report["per_window"]["probabilities"],
+                               explicit(torque + 30)["per_window"]["probabilities"],
+                               rtol=1e-6)
+    # A file made without references: the one line says what is missing and why.
+    bare = tmp_path / "bare.h5"
+    shutil.copy(schema2_dataset, bare)
+    with h5py.File(bare, "a") as f:
+        del f["references"]
+    line = refused(capsys, bare, "--row", row, "--checkpoint", ckpt)
+    assert line.endswith(f"(--reference FILE); {bare} holds no healthy references")
+    assert line.startswith("predict: error: --reference: missing: this IAS CNN reads")
