@@ -187,7 +187,8 @@ def test_unit_split_is_seeded_and_spreads_the_classes(units_file):
     a, b = (split_records(units_file, FRACTIONS, seed=2, by="unit") for _ in range(2))
     c = split_records(units_file, FRACTIONS, seed=3, by="unit")
     assert all(np.array_equal(a[s], b[s]) for s in SPLITS)
-    assert not all(np.array_equal(a[s], c[s]) for s in SPLITS)
+    # another seed tests other gearboxes, not merely other training records
+    assert set(table.unit[a["test"]].tolist()) != set(table.unit[c["test"]].tolist())
     plain = split_records(units_file, FRACTIONS, seed=2, by="unit", stratify=False)
 
     def class_error(splits):
@@ -198,6 +199,23 @@ def test_unit_split_is_seeded_and_spreads_the_classes(units_file):
     assert class_error(a) <= class_error(plain)
     for cid in np.unique(table.class_id):  # every class is in every split
         assert all(np.any(table.class_id[a[s]] == cid) for s in SPLITS), cid
+
+
+@pytest.mark.xfail(strict=True, reason=(
+    "datasets.splits._split_by_unit places the units largest first and the seed orders "
+    "only units of equal size: where no two units hold as many records, every seed gives "
+    "the same split, so the benchmark's seeds 0 and 1 can test the same units (folds are "
+    "planned)"))
+def test_seeds_0_and_1_test_other_units_of_distinct_sizes(synthetic_dataset):
+    """20 units of 3 to 22 records, no two of one size, as a large dataset's units are."""
+    rng = np.random.default_rng(7)
+    unit = rng.permutation(np.repeat(np.arange(20), np.arange(3, 23)))
+    path = synthetic_dataset("distinct_units.h5", rng.choice([0, 1, 6, 8], unit.size),
+                             n_samples=16, unit=unit, unit_family="distinct")
+    table = read_table(path)
+    tested = [set(table.unit[split_records(path, FRACTIONS, seed=s, by="unit")["test"]]
+                  .tolist()) for s in (0, 1)]
+    assert tested[0] != tested[1]
 
 
 def test_a_unit_in_two_files_of_one_population_stays_whole(synthetic_dataset):

@@ -2,17 +2,35 @@
 record's own healthy reference, the tree baseline and the coherence baseline reading the
 references, the CNN's calibration on its run's validation records."""
 
+import hashlib
 import json
 
 import numpy as np
+import pytest
 
 import train
 from tests.conftest import load_benchmark
 from tests.test_train import compose_train, schema2_dataset  # noqa: F401 - a fixture
 
 
+def sha256(path) -> str:
+    return hashlib.sha256(path.read_bytes()).hexdigest()
+
+
+def _ece(p, y, bins=15):
+    """The expected calibration error written out: 15 equal-width bins, a probability on
+    an edge in the bin below, each bin's |mean probability - share of positives| weighted
+    by its share of the (record, kind) pairs."""
+    p, y = np.ravel(p), np.ravel(y).astype(float)
+    b = np.clip(np.ceil(p * bins).astype(int) - 1, 0, bins - 1)
+    return sum(abs(p[b == k].mean() - y[b == k].mean()) * np.sum(b == k)
+               for k in np.unique(b)) / p.size
+
+
 def test_the_schema_2_benchmark_runs_with_every_method(schema2_dataset, tmp_path,  # noqa: F811
-                                                       torch_one_thread):
+                                                       torch_one_thread, monkeypatch):
+    import inspect
+
     run = tmp_path / "run"
     # The CNN reads each record against its own stored healthy reference, as the
     # benchmark's recipe does (data=benchmark_schema2).
@@ -21,6 +39,14 @@ def test_the_schema_2_benchmark_runs_with_every_method(schema2_dataset, tmp_path
                               "data.healthy_reference=stored", "data.measured=true",
                               "trainer.max_epochs=1", "trainer.patience=null"), run)
     bench = load_benchmark("diagnosis")
+    calibrated, scored = bench.calibrated, {}
+
+    def spy(*args, **kwargs):  # the CNN's test scores and truth at each SNR
+        given = inspect.signature(calibrated).bind(*args, **kwargs).arguments
+        scored[given["snr"]] = (given["diagnosis"].scores,
+                                given["data"]["kinds"][given["test"]])
+        return calibrated(*args, **kwargs)
+    monkeypatch.setattr(bench, "calibrated", spy)
     out = tmp_path / "bench"
     assert bench.main(["--data", str(schema2_dataset), "--out", str(out), "--split-by", "unit",
                        "--cnn-checkpoint", str(run / "checkpoints/best.pt"), "--cnn-hop", "256",
@@ -36,15 +62,31 @@ def test_the_schema_2_benchmark_runs_with_every_method(schema2_dataset, tmp_path
     assert {r["split"] for r in rows} == {"unit"} and {r["noise_on"] for r in rows} == {
         "reference"}
     cnn = [r for r in rows if r["method"] == "cnn"]
-    for row in cnn:  # a temperature fitted on validation, the ECE before and after
-        report = row["calibration"]
-        assert report["temperature"] > 0 and 0 <= report["ece"]["after"] <= 1
-    assert (out / "reliability_unit_0dB.png").is_file()
-    assert all(r["calibration"] is None for r in rows if r["method"] != "cnn")
-
     import h5py
 
     test_ids = sorted(json.loads((run / "splits.json").read_text())["test"])
+    with h5py.File(schema2_dataset, "r") as f:
+        truth = f["labels/kinds"][test_ids]
+    assert sorted(scored) == sorted(r["snr_db"] for r in cnn)
+    for row in cnn:  # a temperature fitted on validation, the ECE before and after
+        report = row["calibration"]
+        p, y = np.asarray(scored[row["snr_db"]][0], float), scored[row["snr_db"]][1]
+        np.testing.assert_array_equal(y, truth)  # the run's test records, and the scores
+        assert row["exact_match"] == np.mean(np.all((p > row["thresholds"]) == y, axis=1))
+        t = report["temperature"]
+        with np.errstate(divide="ignore"):
+            after = 1 / (1 + np.exp(-(np.log(p) - np.log1p(-p)) / t))
+        assert t > 0 and report["ece"]["before"] == pytest.approx(_ece(p, y), abs=1e-9)
+        assert report["ece"]["after"] == pytest.approx(_ece(after, y), abs=1e-6)
+    assert (out / "reliability_unit_0dB.png").is_file()
+    assert all(r["calibration"] is None for r in rows if r["method"] != "cnn")
+    commit = bench.commit_state()
+    best, split_file = (run / "checkpoints/best.pt").resolve(), (run / "splits.json").resolve()
+    for row in rows:  # where each row comes from: the commit, the checkpoint, its splits
+        assert row["provenance"] == {
+            **commit, "splits": {str(split_file): sha256(split_file)},
+            "checkpoints": {str(best): sha256(best)} if row["method"] == "cnn" else {}}
+
     with h5py.File(schema2_dataset, "r") as f:
         compounds = int((f["labels/kinds"][test_ids].sum(axis=1) >= 2).sum())
     for row in rows:  # the contribution error over compounds, by their interaction

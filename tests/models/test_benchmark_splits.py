@@ -261,13 +261,21 @@ class _SpyCNN(_SpyBaseline):
 @pytest.mark.parametrize("tune", ["matched", 0.0])
 def test_the_cnn_thresholds_are_tuned_at_each_scored_snr_when_matched(monkeypatch, tune):
     """matched: one tuning per scored SNR, on the validation records with noise at that
-    SNR; a number: one tuning at that SNR for every row."""
+    SNR; a number: one tuning at that SNR for every row. The thresholds are tuned on the
+    validation records alone: what the network reads for them, and their labels."""
     from types import SimpleNamespace
+
+    from models.learned import training
 
     bench = load_benchmark("diagnosis")
     spy = _SpyCNN()
     monkeypatch.setattr(bench, "methods", lambda case, args, checkpoints=(), *more: {"cnn": spy})
+    labels = []  # the labels each tuning is given
+    monkeypatch.setattr(training, "tuned_thresholds",
+                        lambda scores, kinds, criterion: labels.append(np.array(kinds))
+                        or np.full(6, 0.5))
     data = _split_data(n=16)
+    data["signals"] += 10.0 * np.arange(16)[:, None]  # each record told by its offset
     train, val, test = np.arange(8), np.arange(8, 12), np.arange(12, 16)
     args = SimpleNamespace(baselines_fit="matched", seed=0, cnn_tune_snr=tune,
                            noise_on="record", on_validation=True, threshold="accuracy")
@@ -287,6 +295,11 @@ def test_the_cnn_thresholds_are_tuned_at_each_scored_snr_when_matched(monkeypatc
     assert len(spy.tuned_on) == len(expected)
     for tuned, snr in zip(spy.tuned_on, expected, strict=True):
         assert snr_of(tuned) == snr if np.isinf(snr) else abs(snr_of(tuned) - snr) < 0.5
+    for tuned, kinds in zip(spy.tuned_on, labels, strict=True):  # no test id among them
+        read = [int(np.argmin(np.mean((data["signals"] - x) ** 2, axis=1))) for x in tuned]
+        assert read == val.tolist() and not set(read) & set(test.tolist())
+        np.testing.assert_array_equal(kinds, data["kinds"][val])
+        assert not np.array_equal(kinds, data["kinds"][test])
     assert [r["thresholds_tuned_snr_db"] for r in rows] == (
         snrs if tune == "matched" else [tune] * 3)
     assert rows[0]["thresholds_tuned_on"] == (

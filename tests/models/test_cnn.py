@@ -64,7 +64,7 @@ def test_network_shapes_and_minimum_length():
     net = WDCNN()
     assert net.min_length() == 512  # 64-sample kernel, stride 16, five poolings by 2
     assert net.output_length(512) == 1 and net.output_length(511) == 0
-    assert net.n_params() == sum(p.numel() for p in net.parameters()) > 0
+    assert net.n_params() == trunk_params(64, (16, 32, 64, 64, 64)) == 41472
     net.eval()
     for length in (512, 3001):
         presence, contribution = net(torch.randn(3, 1, length))
@@ -82,6 +82,32 @@ def test_network_shapes_and_minimum_length():
                           ({"first_stride": 0}, "first_stride"), ({"dropout": 1.0}, "dropout")):
         with pytest.raises(ValueError, match=field):
             WDCNN(**kwargs)
+
+
+def trunk_params(first_kernel, channels, kernel=3, hidden=100, kinds=6, extra=0):
+    """The weights of a WDCNN without branches, counted from its layers' shapes: the
+    convolutions (no bias), a weight and a bias per batch-norm channel, the shared layer
+    (its input the last channels, plus ``extra`` features) and the two heads."""
+    convs = first_kernel * channels[0] + sum(
+        kernel * c_in * c_out for c_in, c_out in zip(channels[:-1], channels[1:], strict=True))
+    return (convs + 2 * sum(channels) + (channels[-1] + extra + 1) * hidden
+            + 2 * (hidden + 1) * kinds)
+
+
+def test_n_params_counts_the_weights_of_the_layers():
+    small = WDCNN(first_kernel=32, first_stride=8, channels=(8, 16, 16, 16))
+    # 256 + 384 + 768 + 768 (convolutions), 112 (batch norm), 1700 (shared), 1212 (heads)
+    assert small.n_params() == trunk_params(32, (8, 16, 16, 16)) == 5200
+    # A spectral branch of 400 bins: convolutions 5 bins wide 1 -> 4 -> 4 channels with
+    # their batch norms, two poolings by 2 then a 400 -> 100 layer; three scalars'
+    # batch norm; the shared layer reads 16 + 100 + 3 features.
+    branch = 5 * 4 + 8 + 5 * 4 * 4 + 8 + (4 * 400 // 4 + 1) * 100
+    both = WDCNN(first_kernel=32, first_stride=8, channels=(8, 16, 16, 16),
+                 input_length=1024, spectrum_bins=400, spectrum_channels=(4, 4), n_scalars=3)
+    assert both.n_params() == trunk_params(32, (8, 16, 16, 16), extra=100 + 3) + branch + 6
+    small.presence.requires_grad_(False)  # a frozen head is left out, unless asked for
+    assert small.n_params() == 5200 - (100 + 1) * 6
+    assert small.n_params(trainable_only=False) == 5200
 
 
 def test_the_spectral_branch_reads_a_log_power_spectrum():
