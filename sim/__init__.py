@@ -13,6 +13,7 @@ analysis in :mod:`sim.modal`; the bearing test rig (:class:`RigCase`,
 from .assembly import Model, build_model
 from .batch import simulate_batch
 from .bearings import NAMED_BEARINGS, NamedBearing, named_bearing
+from .case import Case
 from .integrate import SimulationError, SimulationResult, simulate
 from .kinematics import (
                          CharacteristicFrequencies,
@@ -25,7 +26,6 @@ from .parameters import (
                          FAULT_KINDS,
                          PARTS,
                          Bearing,
-                         Case,
                          Effects,
                          Fault,
                          Gearbox,

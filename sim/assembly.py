@@ -35,9 +35,10 @@ import numpy as np
 import scipy.sparse
 
 from . import effects as fx
+from .case import Case
 from .faults import pack_faults
 from .kinematics import contact_ratios, mesh_phases, signed_speeds
-from .parameters import Case, Gearbox
+from .parameters import Gearbox
 from .static import planet_bearing_load
 
 # Global coordinates (indices into q).

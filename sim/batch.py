@@ -35,17 +35,17 @@ from collections import defaultdict
 import numba
 import numpy as np
 
-from .integrate import CHECK_EVERY, STATUS_NONFINITE, STATUS_OK, failure, finish, prepare
-from .rhs import FLAG_BALL_TERMS, FLAG_CONTACT_LOSS, FLAG_DRIVE, TWO_PI
-from .rhs import fault_deflections as _fault_deflections
-from .rhs import fault_deflections_per_ball as _fault_deflections_per_ball
-
-# The single-record kernel's fault terms, the same source compiled again to be inlined:
-# called once per record and bearing, a call's passing of a dozen arrays would cost as
-# much as the terms themselves.
-fault_deflections = numba.njit(cache=True, inline="always")(_fault_deflections.py_func)
-fault_deflections_per_ball = numba.njit(cache=True, inline="always")(
-    _fault_deflections_per_ball.py_func)
+from .integrate import failure, finish, prepare
+from .rhs import (
+    FLAG_BALL_TERMS,
+    FLAG_CONTACT_LOSS,
+    FLAG_DRIVE,
+    TWO_PI,
+    fault_deflections,
+    fault_deflections_per_ball,
+    flat_arrays,
+)
+from .stepping import CHECK_EVERY, STATUS_NONFINITE, STATUS_OK, combine, stage_state, stage_time
 
 MAX_BATCH = 16
 """Records advanced together at most, by default."""
@@ -79,13 +79,14 @@ def batch_bytes(runs) -> int:
         n_rec = run.recorders[0].size
         drive = run.model.effects.drive.values
         size += 8 * (n_rec * run.n_steps + drive.size + 12 * run.model.n_dof)
-        size += sum(getattr(a, "nbytes", 8) for a in run.args)
+        size += sum(getattr(a, "nbytes", 8) for a in flat_arrays(run.args, run.model))
     return size
 
 
 def structure(run) -> tuple:
     """What the runs of one batch must share: shapes, the step, the switches, the rows."""
-    args, model = run.args, run.model
+    model = run.model
+    args = flat_arrays(run.args, model)
     fx = model.effects
     drive = fx.drive
     return (model.n_dof, model.bearing_model, int(model.ball_params[0]),
@@ -134,7 +135,7 @@ def stack(runs) -> tuple:
     def lanes(values):
         return np.ascontiguousarray(np.stack(values, axis=-1))
 
-    single = [run.args for run in runs]
+    single = [flat_arrays(run.args, run.model) for run in runs]
     n_faults = max(a[17].shape[1] for a in single)
     n_balls = int(models[0].ball_params[0])
     faults = np.zeros((B, n_faults, 8))
@@ -163,12 +164,12 @@ def stack(runs) -> tuple:
             lanes([a[10] for a in single]), lanes([a[11] for a in single]),
             lanes([a[12] for a in single]), lanes([a[13] for a in single]),
             np.array([a[14] for a in single]), first[15], lanes([a[16] for a in single]),
-            faults, fault_start, fault_ball, on_planet, first[19],
-            lanes([a[20] for a in single]), first[21], first[22], first[23],
-            lanes([a[24] for a in single]), first[25], first[26], gravity_dof, gravity,
-            first[29], np.ascontiguousarray(np.concatenate([a[30] for a in single])),
-            lanes([a[31] for a in single]), lanes([a[32] for a in single]),
-            lanes([a[33] for a in single]), lanes([a[34] for a in single]))
+            faults, fault_start, fault_ball, on_planet,
+            (first[19], lanes([a[20] for a in single]), first[21], first[22], first[23],
+             lanes([a[24] for a in single]), first[25], first[26], gravity_dof, gravity,
+             first[29], np.ascontiguousarray(np.concatenate([a[30] for a in single])),
+             lanes([a[31] for a in single]), lanes([a[32] for a in single]),
+             lanes([a[33] for a in single]), lanes([a[34] for a in single])))
 
 
 @numba.njit(cache=True, inline="always")
@@ -184,11 +185,7 @@ SCRATCH_ROWS = 22
 @numba.njit(cache=True)
 def batch_accelerations(t, Q, V, A, WT, X, force, masses, k_ptr, k_idx, k_val, c_ptr,
                         c_idx, c_val, m_idx, m_coef, m_k, m_c, m_phase, m_fourier, m_rate,
-                        b_index, b_params, faults, fault_start, fault_ball, on_planet, flags,
-                        drive,
-                        drive_rate, force_row, force_dof, force_gain, slip_row, gravity_row,
-                        gravity_dof, gravity, mesh_row, ball_offsets, first_cos, first_sin,
-                        step_cos, step_sin):
+                        b_index, b_params, faults, fault_start, fault_ball, on_planet, fx):
     """:func:`sim.rhs.accelerations` for B records at once: ``A[:, b]`` from ``Q[:, b]``.
 
     Every array holds its records along the last axis (``faults`` and the per-ball
@@ -196,8 +193,13 @@ def batch_accelerations(t, Q, V, A, WT, X, force, masses, k_ptr, k_idx, k_val, c
     ``(n_balls, B)`` for the faults' terms, ``X`` ``(SCRATCH_ROWS, B)``. Only the parts
     that differ from record to record in kind (the trigonometry of each record's angles,
     its faults) run record by record; the rest runs over the records in the innermost
-    loop, where the compiler vectorises it.
+    loop, where the compiler vectorises it. ``fx`` holds the effects' arrays (in
+    :func:`sim.rhs.effect_arrays`' order, without the per-ball fault terms): one
+    tuple keeps a call under 30 arguments (see :mod:`sim.rhs`).
     """
+    (flags, drive, drive_rate, force_row, force_dof, force_gain, slip_row, gravity_row,
+     gravity_dof, gravity, mesh_row, ball_offsets, first_cos, first_sin, step_cos,
+     step_sin) = fx
     n, B = Q.shape
     has_drive = flags[FLAG_DRIVE] != 0
     contact_loss = flags[FLAG_CONTACT_LOSS] != 0
@@ -346,43 +348,37 @@ def batch_rk4(Q, V, t0, dt, n_steps, rec_kind, rec_dof, rec_offset, arrays):
     B), status (B,), steps_done (B,))``: a record whose state turned non-finite
     gets :data:`STATUS_NONFINITE` and the step it was found at; the others go on.
     (The records are ``(n_recorders, n_steps, B)`` in memory, a step's side by side.)
+    The step is :mod:`sim.stepping`'s on the ``(n, B)`` lanes seen as one vector; the
+    loop is its own for the batch's recording and its per-record check of the state.
     """
+    (force, masses, k_ptr, k_idx, k_val, c_ptr, c_idx, c_val, m_idx, m_coef, m_k, m_c,
+     m_phase, m_fourier, m_rate, b_index, b_params, faults, fault_start, fault_ball,
+     on_planet, fx) = arrays
     n, B = Q.shape
     n_rec = rec_kind.shape[0]
     out = np.empty((n_rec, n_steps, B))  # a step's records side by side
-    WT = np.zeros((int(arrays[16][0, 0]), B))  # each record's balls' fault terms
+    WT = np.zeros((int(b_params[0, 0]), B))  # each record's balls' fault terms
     X = np.zeros((SCRATCH_ROWS, B))
-    A1, A2, A3, A4 = np.empty((n, B)), np.empty((n, B)), np.empty((n, B)), np.empty((n, B))
-    QS, V2, V3, V4 = np.empty((n, B)), np.empty((n, B)), np.empty((n, B)), np.empty((n, B))
+    KV, KA, QS = np.empty((4, n, B)), np.empty((4, n, B)), np.empty((n, B))
+    # The same memory as flat vectors, for the step's arithmetic.
+    q, v, qs = Q.reshape(n * B), V.reshape(n * B), QS.reshape(n * B)
+    kv, ka = KV.reshape((4, n * B)), KA.reshape((4, n * B))
     status = np.zeros(B, dtype=np.int64)
     done = np.full(B, n_steps, dtype=np.int64)
-    h = 0.5 * dt
     for step in range(n_steps):
         t = t0 + step * dt
-        batch_accelerations(t, Q, V, A1, WT, X, *arrays)
+        for s in range(4):
+            stage_state(s, q, v, kv, ka, qs, dt)
+            batch_accelerations(stage_time(s, t, dt), QS, KV[s], KA[s], WT, X, force, masses,
+                                k_ptr, k_idx, k_val, c_ptr, c_idx, c_val, m_idx, m_coef, m_k,
+                                m_c, m_phase, m_fourier, m_rate, b_index, b_params, faults,
+                                fault_start, fault_ball, on_planet, fx)
         for r in range(n_rec):
             i = rec_dof[r]
             for b in range(B):
-                out[r, step, b] = (V[i, b] if rec_kind[r] == 0 else A1[i, b]) + rec_offset[r, b]
-        for i in range(n):
-            for b in range(B):
-                QS[i, b] = Q[i, b] + h * V[i, b]
-                V2[i, b] = V[i, b] + h * A1[i, b]
-        batch_accelerations(t + h, QS, V2, A2, WT, X, *arrays)
-        for i in range(n):
-            for b in range(B):
-                QS[i, b] = Q[i, b] + h * V2[i, b]
-                V3[i, b] = V[i, b] + h * A2[i, b]
-        batch_accelerations(t + h, QS, V3, A3, WT, X, *arrays)
-        for i in range(n):
-            for b in range(B):
-                QS[i, b] = Q[i, b] + dt * V3[i, b]
-                V4[i, b] = V[i, b] + dt * A3[i, b]
-        batch_accelerations(t + dt, QS, V4, A4, WT, X, *arrays)
-        for i in range(n):
-            for b in range(B):
-                Q[i, b] += dt / 6.0 * (V[i, b] + 2.0 * V2[i, b] + 2.0 * V3[i, b] + V4[i, b])
-                V[i, b] += dt / 6.0 * (A1[i, b] + 2.0 * A2[i, b] + 2.0 * A3[i, b] + A4[i, b])
+                out[r, step, b] = (V[i, b] if rec_kind[r] == 0 else KA[0, i, b]) \
+                    + rec_offset[r, b]
+        combine(q, v, kv, ka, dt)
         if step % CHECK_EVERY == 0:
             for b in range(B):
                 if status[b] != STATUS_OK:

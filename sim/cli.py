@@ -63,11 +63,11 @@ from pathlib import Path
 
 import numpy as np
 
+from .case import Case
 from .kinematics import characteristic_frequencies, required_sampling_rate
 from .parameters import (
     FAULT_KINDS,
     Bearing,
-    Case,
     Effects,
     Fault,
     Gearbox,

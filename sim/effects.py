@@ -140,7 +140,7 @@ def drive_table(case, *, motor: int, load: int, speed_gains, cage_speed: float,
     n_planets = case.gearbox.n_planets
     fs = sig.fs
     # The whole simulated span, the settle time and the filter's padding included.
-    from .integrate import PAD_SAMPLES
+    from .stepping import PAD_SAMPLES
 
     n = int(round(sig.settle_time * fs)) + int(round(sig.duration * fs)) + PAD_SAMPLES + 2
     t = np.arange(n) / fs

@@ -31,58 +31,53 @@ import numpy as np
 import scipy.signal
 
 from .assembly import CAR_T, OUT_ETA, SPRUNG, SUN_T, build_model
-from .parameters import Case
+from .case import Case
 from .rhs import accelerations, rhs_arrays
 from .static import static_equilibrium
+from .stepping import (
+    CHECK_EVERY,
+    PAD_SAMPLES,
+    STATUS_NONFINITE,
+    STATUS_OK,
+    combine,
+    stage_state,
+    stage_time,
+)
 
 
 class SimulationError(RuntimeError):
     """The integration produced a non-finite state."""
 
 
-STATUS_OK, STATUS_NONFINITE = 0, 1
-CHECK_EVERY = 256
-"""Steps between checks for a non-finite state."""
-PAD_SAMPLES = 32
-"""Extra output samples simulated at the end, dropped with the filter's edge."""
-
-
 @numba.njit(cache=True)
 def rk4(q, v, t0, dt, n_steps, rec_kind, rec_dof, rec_offset, args):
     """Integrate from (q, v) at t0 with n_steps RK4 steps of dt [s], in place.
 
-    ``args`` is the tuple :func:`sim.rhs.rhs_arrays` gives. Records, before
-    each step, the velocity (``rec_kind`` 0) or acceleration (1) of coordinate
-    ``rec_dof`` plus ``rec_offset``. Returns
+    ``args`` is the tuple :func:`sim.rhs.rhs_arrays` gives; the step is
+    :mod:`sim.stepping`'s. Records, before each step, the velocity (``rec_kind`` 0) or
+    acceleration (1) of coordinate ``rec_dof`` plus ``rec_offset``. Returns
     ``(records, status, steps_done)``.
     """
+    # Unpacked once, and passed by name: a call of more than 30 arguments, or one
+    # through ``*args``, has numba take every array out of a tuple again at each call,
+    # which cost the kernel about a third of its speed.
+    (k_ptr, k_idx, k_val, c_ptr, c_idx, c_val, force, masses, m_idx, m_coef, m_k, m_c,
+     m_phase, m_fourier, m_rate, b_index, b_params, faults, work, fx) = args
     n = q.shape[0]
     n_rec = rec_kind.shape[0]
     out = np.empty((n_rec, n_steps))
-    a1, a2, a3, a4 = np.empty(n), np.empty(n), np.empty(n), np.empty(n)
-    qs, v2, v3, v4 = np.empty(n), np.empty(n), np.empty(n), np.empty(n)
-    h = 0.5 * dt
+    kv, ka, qs = np.empty((4, n)), np.empty((4, n)), np.empty(n)
     for step in range(n_steps):
         t = t0 + step * dt
-        accelerations(t, q, v, a1, *args)
+        for s in range(4):
+            stage_state(s, q, v, kv, ka, qs, dt)
+            accelerations(stage_time(s, t, dt), qs, kv[s], ka[s], k_ptr, k_idx, k_val,
+                          c_ptr, c_idx, c_val, force, masses, m_idx, m_coef, m_k, m_c,
+                          m_phase, m_fourier, m_rate, b_index, b_params, faults, work, fx)
         for r in range(n_rec):
             i = rec_dof[r]
-            out[r, step] = (v[i] if rec_kind[r] == 0 else a1[i]) + rec_offset[r]
-        for i in range(n):
-            qs[i] = q[i] + h * v[i]
-            v2[i] = v[i] + h * a1[i]
-        accelerations(t + h, qs, v2, a2, *args)
-        for i in range(n):
-            qs[i] = q[i] + h * v2[i]
-            v3[i] = v[i] + h * a2[i]
-        accelerations(t + h, qs, v3, a3, *args)
-        for i in range(n):
-            qs[i] = q[i] + dt * v3[i]
-            v4[i] = v[i] + dt * a3[i]
-        accelerations(t + dt, qs, v4, a4, *args)
-        for i in range(n):
-            q[i] += dt / 6.0 * (v[i] + 2.0 * v2[i] + 2.0 * v3[i] + v4[i])
-            v[i] += dt / 6.0 * (a1[i] + 2.0 * a2[i] + 2.0 * a3[i] + a4[i])
+            out[r, step] = (v[i] if rec_kind[r] == 0 else ka[0, i]) + rec_offset[r]
+        combine(q, v, kv, ka, dt)
         if step % CHECK_EVERY == 0:
             for i in range(n):
                 if not (math.isfinite(q[i]) and math.isfinite(v[i])):

@@ -40,9 +40,9 @@ from pathlib import Path
 
 import numpy as np
 
+from .case import Case
 from .integrate import SimulationResult
 from .kinematics import characteristic_frequencies
-from .parameters import Case
 
 FORMAT = "planet-bearing-ias/sim-record"
 FORMAT_VERSION = 1

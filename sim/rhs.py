@@ -8,9 +8,20 @@ the meshes' eccentricity excitation and contact loss, slip and each ball's
 own terms). It runs without the Python interpreter; :func:`rhs_arrays`
 flattens a :class:`sim.assembly.Model` into the arrays it reads. No
 ``fastmath``: strict IEEE arithmetic keeps records bit-identical across
-machines and workers. Each effect that is off takes no branch of its own, so
-with every effect off the arithmetic is the ideal model's, operation for
-operation.
+workers (and equal to a few units in the last place across CPUs). Each effect
+that is off takes no branch of its own, so with every effect off the arithmetic
+is the ideal model's, operation for operation.
+
+Two kernels are compiled from this one source, and the arguments choose between
+them before the call: the effects' arrays travel as one tuple, ``fx``, which
+:func:`rhs_arrays` makes ``None`` where every effect is off; numba specialises on
+the argument types and prunes every ``fx is not None`` branch of that kernel at
+compile time (its dead-branch pruning of arguments that are None), so the ideal
+kernel holds the ideal model's code only. The one tuple also keeps a call of
+:func:`accelerations` under 30 arguments: past that, CPython passes them as one
+packed ``*args`` tuple, which numba unpacks at every call, and that alone cost the
+kernel about a third of its speed (``benchmarks/sim_speed.py`` times it against a
+frozen copy of the kernel before schema 2).
 """
 
 from __future__ import annotations
@@ -30,7 +41,9 @@ def rhs_arrays(model) -> tuple:
 
     The mesh phases are passed as (cos, sin) of 2 pi phase; the faults, as
     ``(1, n_faults, 8)`` (they lead with the record, as in :mod:`sim.batch`), and
-    a scratch array for the balls' fault deflections after them.
+    a scratch array for the balls' fault deflections after them; last the effects'
+    arrays as one tuple (:func:`effect_arrays`), or ``None`` where every effect is off,
+    which selects the ideal kernel.
     """
     n = model.n_dof
     stiff = model.linear[:, :n].tocsr()
@@ -52,7 +65,7 @@ def rhs_arrays(model) -> tuple:
             model.bearing_index if model.bearing_model == "nonlinear"
             else np.zeros((0, 4), dtype=np.int64),
             model.ball_params, model.faults[None], np.zeros((1, int(model.ball_params[0]))),
-            *effect_arrays(model))
+            effect_arrays(model) if effects_on(model) else None)
 
 
 FAULTS_ARG = 17
@@ -66,8 +79,8 @@ def without_faults(args: tuple) -> tuple:
 
 FLAG_DRIVE, FLAG_CONTACT_LOSS, FLAG_BALL_TERMS = range(3)
 """Indices of the effect switches in the ``flags`` array :func:`effect_arrays` gives."""
-FLAGS_ARG = 19
-"""Position of ``flags`` in :func:`rhs_arrays`' tuple."""
+EFFECTS_ARG = 19
+"""Position of the effects' tuple (or None) in :func:`rhs_arrays`' tuple."""
 
 
 def statics_arrays(args: tuple) -> tuple:
@@ -77,9 +90,26 @@ def statics_arrays(args: tuple) -> tuple:
     stiffness; the statics are only the dynamics' start, where such a mesh then
     separates.
     """
-    flags = args[FLAGS_ARG].copy()
+    fx = args[EFFECTS_ARG]
+    if fx is None:  # the ideal kernel: no contact loss to switch off
+        return args
+    flags = fx[0].copy()
     flags[FLAG_CONTACT_LOSS] = 0
-    return args[:FLAGS_ARG] + (flags,) + args[FLAGS_ARG + 1:]
+    return args[:EFFECTS_ARG] + ((flags,) + fx[1:],)
+
+
+def effects_on(model) -> bool:
+    """Whether any schema-2 effect reaches the kernel (else the ideal kernel runs)."""
+    fx = model.effects
+    return not fx.drive.empty or bool(fx.contact_loss) or bool(fx.ball_terms)
+
+
+def flat_arrays(args: tuple, model) -> tuple:
+    """:func:`rhs_arrays`' tuple flat, the effects' arrays after the ideal model's, made
+    where the ideal kernel has ``None`` (what :mod:`sim.batch` stacks, whichever kernel
+    a lone record runs)."""
+    fx = args[EFFECTS_ARG]
+    return args[:EFFECTS_ARG] + (effect_arrays(model) if fx is None else fx)
 
 
 def effect_arrays(model) -> tuple:
@@ -175,7 +205,7 @@ def ball_set_forces(dz, de, c, s, cs, ss, n_balls, stiffness, clearance, w, q_ma
     return fz, fe, q_max
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, inline="always")
 def fault_deflections(faults, b, planet, cage, step, t, planet_speed, ball_spin, w):
     """Add record b's faults' deflection terms of every ball of one bearing to ``w[b]`` [m].
 
@@ -220,7 +250,7 @@ def fault_deflections(faults, b, planet, cage, step, t, planet_speed, ball_spin,
             w[b, 0] -= faults[b, f, 6] * depth
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, inline="always")
 def fault_deflections_per_ball(faults, fault_start, fault_ball, b, planet, offsets, cage,
                                step, t, planet_speed, ball_spin, w):
     """:func:`fault_deflections` for balls off even spacing or with waviness of their own.
@@ -279,22 +309,26 @@ def fault_deflections_per_ball(faults, fault_start, fault_ball, b, planet, offse
 @numba.njit(cache=True)
 def accelerations(t, q, v, a, k_ptr, k_idx, k_val, c_ptr, c_idx, c_val, force, masses, m_idx,
                   m_coef, m_k, m_c, m_phase, m_fourier, m_rate, b_index, b_params, faults, work,
-                  flags, drive, drive_rate, force_row, force_dof, force_gain, slip_row,
-                  gravity_row, gravity_dof, gravity, mesh_row, ball_offsets, first_cos,
-                  first_sin, step_cos, step_sin, fault_start, fault_ball):
+                  fx):
     """Write the accelerations at time t [s] of state (q, v) into ``a``.
 
     ``work`` is scratch space of ``(1, n_balls)``. The faults and the per-ball terms lead
-    with the record (one here, many in :mod:`sim.batch`). The arguments after ``work``
-    are :func:`effect_arrays`'. Returns the largest
+    with the record (one here, many in :mod:`sim.batch`). ``fx`` is :func:`effect_arrays`'
+    tuple, or ``None`` for the ideal kernel: every branch that reads it tests
+    ``fx is not None`` first, which numba prunes when ``fx`` is None. Returns the largest
     ball load of the step [N] (for diagnostics).
     """
     n = q.shape[0]
-    has_drive = flags[FLAG_DRIVE] != 0
-    contact_loss = flags[FLAG_CONTACT_LOSS] != 0
-    ball_terms = flags[FLAG_BALL_TERMS] != 0
+    has_drive = contact_loss = ball_terms = False
+    if fx is not None:
+        (flags, drive, drive_rate, force_row, force_dof, force_gain, slip_row, gravity_row,
+         gravity_dof, gravity, mesh_row, ball_offsets, first_cos, first_sin, step_cos,
+         step_sin, fault_start, fault_ball) = fx
+        has_drive = flags[FLAG_DRIVE] != 0
+        contact_loss = flags[FLAG_CONTACT_LOSS] != 0
+        ball_terms = flags[FLAG_BALL_TERMS] != 0
     di, dfrac = 0, 0.0
-    if has_drive:  # where t falls in the drive table, once for every row
+    if fx is not None and has_drive:  # where t falls in the drive table, for every row
         x = t * drive_rate
         di = min(max(int(math.floor(x)), 0), drive.shape[1] - 2)
         dfrac = min(max(x - di, 0.0), 1.0)
@@ -306,7 +340,7 @@ def accelerations(t, q, v, a, k_ptr, k_idx, k_val, c_ptr, c_idx, c_val, force, m
         for k in range(c_ptr[i], c_ptr[i + 1]):
             s -= c_val[k] * v[c_idx[k]]
         a[i] = s
-    if has_drive:
+    if fx is not None and has_drive:
         # Load torque fluctuation, the motor's noisy speed reference.
         for r in range(force_row.shape[0]):
             a[force_dof[r]] += force_gain[r] * _row(drive, force_row[r], di, dfrac)
@@ -327,7 +361,7 @@ def accelerations(t, q, v, a, k_ptr, k_idx, k_val, c_ptr, c_idx, c_val, force, m
         for k in range(m_idx.shape[1]):
             d += m_coef[m, k] * q[m_idx[m, k]]
             dd += m_coef[m, k] * v[m_idx[m, k]]
-        if has_drive and mesh_row[m] >= 0:  # eccentric gears: as if their centres moved
+        if fx is not None and has_drive and mesh_row[m] >= 0:  # eccentric gears: centres moved
             d += _row(drive, mesh_row[m], di, dfrac)
             dd += _row(drive, mesh_row[m] + 1, di, dfrac)
         side = 0 if m < n_mesh // 2 else 1
@@ -340,7 +374,7 @@ def accelerations(t, q, v, a, k_ptr, k_idx, k_val, c_ptr, c_idx, c_val, force, m
             rel += m_fourier[side, h, 0] * ch + m_fourier[side, h, 1] * sh
             ch, sh = ch * c1 - sh * s1, sh * c1 + ch * s1
         f = m_k[m] * rel * d + m_c[m] * dd
-        if contact_loss and f < 0.0:  # the teeth separate rather than pull
+        if fx is not None and contact_loss and f < 0.0:  # the teeth separate, not pull
             f = 0.0
         for k in range(m_idx.shape[1]):
             a[m_idx[m, k]] -= f * m_coef[m, k]
@@ -366,9 +400,9 @@ def accelerations(t, q, v, a, k_ptr, k_idx, k_val, c_ptr, c_idx, c_val, force, m
                 work[0, j] = 0.0
             cage_p = cage
             c, s = c0, s0
-            if has_drive and slip_row[p] >= 0:  # the cage turned by its slip xi
+            if fx is not None and has_drive and slip_row[p] >= 0:  # cage turned by slip
                 cage_p, c, s = slipped_cage(drive, slip_row[p], di, dfrac, cage, c0, s0)
-            if not ball_terms:  # evenly spaced balls, the cage slipping or not
+            if fx is None or not ball_terms:  # evenly spaced balls, slipping or not
                 if has_fault:
                     fault_deflections(faults, 0, p, cage_p, step, t, planet_speed, ball_spin,
                                       work)

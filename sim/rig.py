@@ -53,10 +53,19 @@ from .bearing_kinematics import BearingKinematics, bearing_kinematics
 from .bearings import bearing_fields, named_bearing
 from .effects import band_limited_noise, integral, stream
 from .faults import pack_fault_rows
-from .integrate import CHECK_EVERY, PAD_SAMPLES, STATUS_NONFINITE, STATUS_OK, SimulationError
+from .integrate import SimulationError
 from .parameters import Bearing, Fault, ParameterError
 from .rhs import TWO_PI, ball_set_forces, fault_deflections, slipped_cage
 from .static import bearing_load_distribution
+from .stepping import (
+    CHECK_EVERY,
+    PAD_SAMPLES,
+    STATUS_NONFINITE,
+    STATUS_OK,
+    combine,
+    stage_state,
+    stage_time,
+)
 
 CHANNELS = ("housing_accel", "bearing_force")
 """The rig's channels: the accelerometer [m/s^2] and the balls' force on the housing
@@ -377,39 +386,29 @@ def rig_accelerations(t, q, v, a, params, faults, work, slip, slip_rate, modes):
 
 @numba.njit(cache=True)
 def rig_rk4(q, v, t0, dt, n_steps, args):
-    """RK4 as :func:`sim.integrate.rk4`, recording before each step the accelerometer
-    (the modes' accelerations summed) and the force along the sensor's axis.
+    """RK4 as :func:`sim.integrate.rk4` (:mod:`sim.stepping`'s step), recording before
+    each step the accelerometer (the modes' accelerations summed) and the force along the
+    sensor's axis.
 
     Returns ``(records (2, n_steps), status, steps_done)``.
     """
+    params, faults, work, slip, slip_rate, modes = args
     n = q.shape[0]
     out = np.empty((2, n_steps))
-    a1, a2, a3, a4 = np.empty(n), np.empty(n), np.empty(n), np.empty(n)
-    qs, v2, v3, v4 = np.empty(n), np.empty(n), np.empty(n), np.empty(n)
-    h = 0.5 * dt
+    kv, ka, qs = np.empty((4, n)), np.empty((4, n)), np.empty(n)
     for step in range(n_steps):
         t = t0 + step * dt
-        force = rig_accelerations(t, q, v, a1, *args)
+        for s in range(4):
+            stage_state(s, q, v, kv, ka, qs, dt)
+            force = rig_accelerations(stage_time(s, t, dt), qs, kv[s], ka[s], params, faults,
+                                      work, slip, slip_rate, modes)
+            if s == 0:
+                out[1, step] = force
         acc = 0.0
         for i in range(2, n):
-            acc += a1[i]
+            acc += ka[0, i]
         out[0, step] = acc
-        out[1, step] = force
-        for i in range(n):
-            qs[i] = q[i] + h * v[i]
-            v2[i] = v[i] + h * a1[i]
-        rig_accelerations(t + h, qs, v2, a2, *args)
-        for i in range(n):
-            qs[i] = q[i] + h * v2[i]
-            v3[i] = v[i] + h * a2[i]
-        rig_accelerations(t + h, qs, v3, a3, *args)
-        for i in range(n):
-            qs[i] = q[i] + dt * v3[i]
-            v4[i] = v[i] + dt * a3[i]
-        rig_accelerations(t + dt, qs, v4, a4, *args)
-        for i in range(n):
-            q[i] += dt / 6.0 * (v[i] + 2.0 * v2[i] + 2.0 * v3[i] + v4[i])
-            v[i] += dt / 6.0 * (a1[i] + 2.0 * a2[i] + 2.0 * a3[i] + a4[i])
+        combine(q, v, kv, ka, dt)
         if step % CHECK_EVERY == 0:
             for i in range(n):
                 if not (math.isfinite(q[i]) and math.isfinite(v[i])):

@@ -7,7 +7,7 @@ modules an import statement names are edges; a package's ``__init__`` that a sub
 import runs first is not, nor what ``importlib.import_module`` loads.
 
 :func:`import_cycles` takes the packages whose graph to read, so another package joins
-the check by its name in :data:`CHECKED` (``sim`` joins once its own cycles are untied).
+the check by its name in :data:`CHECKED`.
 """
 
 from __future__ import annotations
@@ -18,7 +18,7 @@ from pathlib import Path
 import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
-CHECKED = ("datasets", "models")
+CHECKED = ("sim", "datasets", "models")
 """Packages that must have no import cycle (within them or through another package)."""
 GRAPHED = ("sim", "datasets", "models")
 """Packages whose imports make the graph the cycles are looked for in."""
