@@ -47,6 +47,18 @@ handicap it:
   Looser than 1e-4 buys little: RK45's step is then bounded by its
   stability limit on the race modes (~20 us) rather than by accuracy.
 
+Against the kernel before schema 2
+    :mod:`benchmarks.frozen_kernel`, a frozen copy of the kernel at commit 76bd0b2,
+    before schema 2's effects entered it, and today's :func:`sim.integrate.rk4` take
+    turns on the same assembled models, ``--repeats`` times each: the default ideal
+    gearbox, the compound fault below, and today's kernel with every schema-2 effect on
+    (a unit's geometric errors, slip, balls off even spacing with waviness of their own,
+    gravity, contact loss, load and speed fluctuation), healthy and with the compound.
+    Printed: each median CPU time and its ratio to the frozen kernel's on the ideal
+    gearbox (the targets: the ideal path within 1.1, every effect on within 1.3). Where
+    both kernels run one case, their records are checked equal bit for bit first, so
+    the ratio compares the same arithmetic.
+
 The cross-check: the carrier's vibratory speed (coordinate
 :data:`sim.assembly.CAR_T`, the IAS minus its nominal value) at the end of
 the span by both paths, and the RMS error of each path over the span.
@@ -83,9 +95,10 @@ import scipy  # noqa: E402
 import scipy.integrate  # noqa: E402
 
 import sim  # noqa: E402
+from benchmarks import frozen_kernel  # noqa: E402
 from benchmarks.numpy_rhs import numpy_rhs  # noqa: E402
 from sim.assembly import CAR_T, build_model  # noqa: E402
-from sim.integrate import rk4  # noqa: E402
+from sim.integrate import prepare, rk4  # noqa: E402
 from sim.rhs import rhs_arrays  # noqa: E402
 
 COMPOUND = (
@@ -95,6 +108,19 @@ COMPOUND = (
 )
 """The compound fault of ``tests/sim/test_convergence.py``: outer-race spall and inner-race
 waviness on planet 0, ball spall on planet 1."""
+
+EVERY_EFFECT = sim.Effects(seed=3, slip_rms=0.01, ball_spacing_rms_deg=0.5,
+                           ball_waviness_phases=True, ball_waviness_spread=0.1, gravity=True,
+                           mesh_contact_loss=True, load_fluctuation_rms=0.02,
+                           speed_noise_rms=0.001)
+"""Every schema-2 effect of the kernel on, at the realistic magnitudes
+(``configs/effects/realistic.yaml``)."""
+UNIT = sim.Gearbox(pin_error_radial=(1.0e-6, -0.5e-6, 0.8e-6),
+                   pin_error_tangential=(2.0e-6, -1.0e-6, 0.0), eccentricity_sun=1.5e-6,
+                   eccentricity_planets=(1.0e-6, 2.0e-6, 0.5e-6), eccentricity_ring=2.0e-6)
+"""A unit's geometric errors (``configs/gearbox/unit_example.yaml``)."""
+FROZEN_TARGETS = {"ideal": 1.1, "every effect on": 1.3}
+"""Today's kernel against the frozen one's ideal gearbox, at most (the issue's targets)."""
 
 RTOLS = (1e-4, 1e-6)
 """solve_ivp rtol of the two SciPy runs: matched to the numba path's accuracy, and cautious."""
@@ -148,6 +174,45 @@ def numba_path(model, q0, dt, duration, repeats):
         if status != 0:
             raise sim.SimulationError("numba path: non-finite state")
     return statistics.median(walls), statistics.median(cpus), n_steps * dt, walls
+
+
+def against_frozen(duration: float, repeats: int) -> list[tuple[str, float, float]]:
+    """Today's kernel and the frozen one of 76bd0b2 in turns; ``(case, median CPU [s],
+    ratio to the frozen kernel on the ideal gearbox)`` per row, printed as they fall."""
+    signal = sim.Signal(duration=duration, settle_time=0.0)
+    cases = {"ideal": sim.Case(signal=signal),
+             "compound": sim.Case(signal=signal, faults=COMPOUND),
+             "every effect on": sim.Case(signal=signal, gearbox=UNIT, effects=EVERY_EFFECT),
+             "every effect on, compound": sim.Case(signal=signal, gearbox=UNIT,
+                                                   effects=EVERY_EFFECT, faults=COMPOUND)}
+    runs = {name: prepare(case) for name, case in cases.items()}
+    frozen_args = {name: frozen_kernel.frozen_args(runs[name].args)
+                   for name in ("ideal", "compound")}
+
+    def timed(kernel, run, args):
+        start = time.process_time()
+        raw, status, _ = kernel(run.q0.copy(), np.zeros_like(run.q0), 0.0, run.dt,
+                                run.n_steps, *run.recorders, args)
+        if status != 0:
+            raise sim.SimulationError(f"{run.case.name}: non-finite state")
+        return time.process_time() - start, raw
+
+    for name, run in runs.items():  # compile or load, and the same records bit for bit
+        _, raw = timed(rk4, run, run.args)
+        if name in frozen_args:
+            _, old = timed(frozen_kernel.rk4, run, frozen_args[name])
+            if not np.array_equal(raw, old):
+                raise AssertionError(f"{name}: today's kernel and 76bd0b2's differ")
+    times = {f"76bd0b2, {name}": [] for name in frozen_args} | {name: [] for name in runs}
+    for _ in range(repeats):
+        for name, run in runs.items():
+            if name in frozen_args:
+                times[f"76bd0b2, {name}"].append(timed(frozen_kernel.rk4, run,
+                                                       frozen_args[name])[0])
+            times[name].append(timed(rk4, run, run.args)[0])
+    base = statistics.median(times["76bd0b2, ideal"])
+    return [(name, statistics.median(t), statistics.median(t) / base)
+            for name, t in times.items()]
 
 
 def carrier_record(model, q0, dt, n_steps, every):
@@ -262,6 +327,15 @@ def main(argv=None) -> int:
               f"({end_diff / np.std(ref):.2e} of the vibration RMS, "
               f"{end_diff / model.carrier_speed:.2e} of the carrier speed)")
         rows.append((rtol, t_scipy, rtf, err))
+
+    print(f"\nagainst the kernel before schema 2 ({frozen_kernel.__name__}, commit 76bd0b2), "
+          f"{opts.duration:g} s simulated, median CPU of {opts.repeats} runs in turns:\n")
+    print("| kernel, case | CPU [s] | / 76bd0b2's ideal gearbox | target |")
+    print("|---|---:|---:|---:|")
+    for name, seconds, ratio in against_frozen(opts.duration, opts.repeats):
+        target = FROZEN_TARGETS.get(name)
+        print(f"| {'' if name.startswith('76bd0b2') else 'today, '}{name} | {seconds:.3f} | "
+              f"{ratio:.3f} | {'' if target is None else f'<= {target:g}'} |")
 
     rtf_matched = rows[0][2]
     print(f"\nRTF numba {rtf_numba:.3g}, RTF scipy {rtf_matched:.3g} (rtol {rows[0][0]:g}, "
