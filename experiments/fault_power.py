@@ -22,6 +22,7 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
+from experiments.data_file import check_data_file  # noqa: E402
 from sim import FAULT_KINDS  # noqa: E402
 
 
@@ -50,8 +51,7 @@ def main(argv=None) -> int:
     parser.add_argument("--data", required=True, help="a dataset HDF5 file")
     parser.add_argument("--out", type=Path, help="a JSON file for the figures")
     args = parser.parse_args(argv)
-    if not Path(args.data).is_file():
-        parser.error(f"--data {args.data}: no such file")
+    check_data_file(parser, args.data)
 
     from datasets.noise_floor import NoiseFloor
     from datasets.store import load_arrays

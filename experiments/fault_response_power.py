@@ -28,6 +28,7 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
+from experiments.data_file import check_data_file  # noqa: E402
 from sim import FAULT_KINDS  # noqa: E402
 
 
@@ -91,6 +92,7 @@ def main(argv=None) -> int:
                         help="single-fault records to simulate again (the file's first)")
     parser.add_argument("--out", default=None)
     args = parser.parse_args(argv)
+    check_data_file(parser, args.data)
     import h5py
 
     with h5py.File(args.data, "r") as f:

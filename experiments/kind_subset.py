@@ -24,6 +24,7 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
+from experiments.data_file import check_data_file  # noqa: E402
 from sim import FAULT_KINDS  # noqa: E402
 
 
@@ -61,8 +62,7 @@ def main(argv=None) -> int:
     parser.add_argument("--kind", required=True, choices=FAULT_KINDS)
     parser.add_argument("--out", type=Path, required=True, help="the new data file")
     args = parser.parse_args(argv)
-    if not args.data.is_file():
-        parser.error(f"--data {args.data}: no such file")
+    check_data_file(parser, args.data)
     if not (args.run / "splits.json").is_file():
         parser.error(f"--run {args.run}: no splits.json in it (a train.py run directory)")
     if args.out.exists():

@@ -52,6 +52,7 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
+from experiments.data_file import check_data_file  # noqa: E402
 from experiments.level_probe import healthy_reference  # noqa: E402
 from experiments.resolution_probe import (  # noqa: E402
     KINDS,
@@ -231,9 +232,9 @@ def main(argv=None) -> int:
     if args.lines < 2:
         parser.error(f"--lines {args.lines}: accepted at least 2 (the coupling needs two)")
     if args.checkpoint:
-        for name in ("data", "checkpoint"):
-            if not Path(getattr(args, name)).is_file():
-                parser.error(f"--{name} {getattr(args, name)}: no such file")
+        if not Path(args.checkpoint).is_file():
+            parser.error(f"--checkpoint {args.checkpoint}: no such file")
+        check_data_file(parser, args.data)
         snr = math.inf if args.snr_db is None else args.snr_db
         scores = network_and_lines(args.data, args.checkpoint, snr)
         level = "clean" if math.isinf(snr) else f"{snr:g} dB"

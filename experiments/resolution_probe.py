@@ -37,6 +37,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 from datasets.features import record_log_spectrum  # noqa: E402
 from datasets.splits import split_records  # noqa: E402
 from datasets.torch_dataset import IASDataset  # noqa: E402
+from experiments.data_file import check_data_file  # noqa: E402
 from models.learned.cnn1d import WDCNN  # noqa: E402
 
 KINDS = {"distributed_inner": 0, "distributed_outer": 1}
@@ -109,11 +110,11 @@ def training_split_arguments(description: str, snr_db: float | None, snr_help: s
 
 def training_split_records(parser, args) -> np.ndarray:
     """The first ``args.n`` records (sorted) of train.py's training split of ``args.data``;
-    the parser refuses a missing file or fewer than 20 records, before any work."""
-    if not Path(args.data).is_file():
-        parser.error(f"--data {args.data}: no such file")
+    refused before any work: fewer than 20 records by the parser, a bad file as the
+    product refuses it (:func:`experiments.data_file.check_data_file`: one line, exit 2)."""
     if args.n < 20:
         parser.error(f"--n {args.n}: accepted at least 20 records")
+    check_data_file(parser, args.data)
     train = split_records(args.data, fractions=(0.7, 0.15, 0.15), seed=args.split_seed)["train"]
     return np.sort(train)[:args.n]
 

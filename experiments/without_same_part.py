@@ -27,6 +27,7 @@ from omegaconf import OmegaConf
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
+from experiments.data_file import check_data_file  # noqa: E402
 from experiments.kind_subset import write_subset  # noqa: E402
 from models.metrics import SAME_PART_PAIRS, same_part_compound  # noqa: E402
 
@@ -36,10 +37,9 @@ def main(argv=None) -> int:
     parser.add_argument("--data", type=Path, required=True, help="a dataset file")
     parser.add_argument("--out", type=Path, required=True, help="the new data file")
     args = parser.parse_args(argv)
-    if not args.data.is_file():
-        parser.error(f"--data {args.data}: no such file")
     if args.out.exists():
         parser.error(f"--out {args.out}: exists; accepted a new file (nothing is overwritten)")
+    check_data_file(parser, args.data)
     with h5py.File(args.data, "r") as f:
         rows = np.flatnonzero(~same_part_compound(f["labels/kinds"][:]))
     args.out.parent.mkdir(parents=True, exist_ok=True)

@@ -1,12 +1,13 @@
 """Truncated, corrupt and foreign files handed to every reader (issue 30).
 
 Each reader of a dataset file (datasets.file_check itself, IASDataset, ``train.run``,
-``benchmarks/diagnosis.py``, ``python -m models.diagnose``, ``datasets.store.load_arrays``
-and ``dataset.reuse``) must refuse each bad file before any work, with the error type it
-documents (exit code 2 and one line on stderr for a command) and a message that names
-the file and what is wrong. ``python -m models.diagnose`` is also handed recordings of
-the other formats (.mat, .npz, .npy, .csv) that are empty, hold the wrong variable,
-text in a number column or NaN samples.
+``benchmarks/diagnosis.py``, ``python -m models.diagnose``, ``datasets.store.load_arrays``,
+``dataset.reuse`` and the experiments that read a data file) must refuse each bad file
+before any work, with the error type it documents (exit code 2 and one line on stderr
+for a command) and a message that names the file and what is wrong.
+``python -m models.diagnose`` is also handed recordings of the other formats (.mat,
+.npz, .npy, .csv) that are empty, hold the wrong variable, text in a number column or
+NaN samples.
 """
 
 from __future__ import annotations
@@ -27,7 +28,7 @@ import sim
 from datasets import file_check
 from datasets.file_check import DatasetFileError, check_dataset_file
 from datasets.store import StoreError
-from tests.conftest import CONFIG_DIR, ROOT, load_benchmark
+from tests.conftest import CONFIG_DIR, ROOT, load_benchmark, load_experiment
 from tests.datasets.conftest import write_synthetic_dataset
 
 N_RECORDS, N_SAMPLES = 6, 256
@@ -244,6 +245,37 @@ def test_the_misses_tool_exits_2_before_loading_the_network(bad, case, tmp_path,
     err = capsys.readouterr().err
     assert "Traceback" not in err
     assert_names(err.replace("\n", " "), bad[case], case)  # argparse's usage, then the line
+
+
+# experiments/ that read a data file -> their other arguments ({tmp}: the test's folder)
+EXPERIMENTS = {
+    "fault_power": [],
+    "fault_response_power": [],
+    "kind_subset": ["--run", "{tmp}", "--kind", "localized_inner", "--out", "{tmp}/sub.h5"],
+    "without_same_part": ["--out", "{tmp}/without.h5"],
+    "resolution_probe": [],
+    "level_probe": [],
+    "phase_probe": [],
+    "phase_probe --checkpoint": ["--checkpoint", "{tmp}/best.pt"],
+}
+
+
+@pytest.fixture(scope="module")
+def experiments():
+    return {name: load_experiment(name.split()[0]) for name in EXPERIMENTS}
+
+
+@pytest.mark.parametrize("name", list(EXPERIMENTS))
+@pytest.mark.parametrize("case", list(CASES))
+def test_the_experiments_exit_2_with_one_line(bad, case, name, experiments, tmp_path,
+                                              capsys):
+    (tmp_path / "best.pt").write_bytes(b"not read: the data are refused first")
+    argv = ["--data", str(bad[case]),
+            *(a.format(tmp=tmp_path) for a in EXPERIMENTS[name])]
+    with pytest.raises(SystemExit) as exit_:
+        experiments[name].main(argv)
+    assert exit_.value.code == 2
+    assert_one_line(capsys.readouterr().err, bad[case], case)
 
 
 # A file without schema_version is plain HDF5 to models.diagnose (its datasets read as
