@@ -24,7 +24,13 @@ classifier it is, and so what the recording must be:
   its operating condition and, where the file was made with references, its unit's
   healthy reference: they are read from the file, and a flag given overrides the file's
   value (the report says so in one line, ``overridden``). What is missing is refused
-  in one line naming everything the checkpoint reads. The recording is cut into
+  in one line naming everything the checkpoint reads. A dataset row holds the true IAS:
+  for a network trained on the IAS as the unit's encoder measures it (``train.py
+  data.measured=true``: ``measured`` of :func:`read_checkpoint`) the row and its
+  reference are read through that measurement, as the torch Dataset serves them with
+  ``measure=True`` (``read_recording(..., measure=True)``); for one trained on the true
+  IAS, as stored. The report says which (``ias``). A recording of one's own is read as
+  given: it is a measurement already. The recording is cut into
   consecutive windows (:func:`window_samples`),
   each diagnosed as one record; the report gives, per fault kind of
   :data:`sim.FAULT_KINDS`, the share of windows in which it is present (its score above
@@ -82,7 +88,10 @@ def read_checkpoint(path):
     -------
     (str, dict)
         ``"rig_classifier"`` and its meta, or ``"ias_cnn"`` and its ``meta``
-        (:meth:`models.learned.cnn_diagnoser.CNNDiagnoser.meta`).
+        (:meth:`models.learned.cnn_diagnoser.CNNDiagnoser.meta`) with ``measured``:
+        whether the network was trained on the IAS as the unit's encoder measures it
+        (its run's ``config["data"]["measured"]``, ``train.py data.measured``; a
+        checkpoint without a run's config, ``CNNDiagnoser.save``'s: False, the true IAS).
 
     Raises
     ------
@@ -114,7 +123,9 @@ def read_checkpoint(path):
     if not meta or "preprocess" not in meta:
         raise InputError(f"--checkpoint {path}: a CNN checkpoint without its 'meta' "
                          "(network and preprocessing settings)")
-    return "ias_cnn", meta
+    data = (state.get("config") or {}).get("data") or {}
+    return "ias_cnn", {**meta, "measured": bool(meta.get("measured",
+                                                         data.get("measured", False)))}
 
 
 def _refuse_options(given: dict, names, kind: str, what: str) -> None:
@@ -364,8 +375,9 @@ def _predict_cnn(checkpoint, meta, rec, fs, options, device) -> dict:
     windows = _windows(rec.signal, n)
     references = reference_name = None
     if need["reference"]:
-        if options.get("reference") is not None:
-            ref = read_recording(options["reference"], options.get("variable"))
+        if options.get("reference") is not None:  # a dataset row measured as the recording
+            ref = read_recording(options["reference"], options.get("variable"),
+                                 measure=bool(meta["measured"]))
             what, reference_name = "the --reference", str(options["reference"])
         else:  # the dataset row's own
             ref = Recording(signal=values["reference"], fs=rec.fs, shaft_hz=None,
@@ -406,6 +418,8 @@ def _predict_cnn(checkpoint, meta, rec, fs, options, device) -> dict:
                        "input_length": int(meta["input_length"]),
                        "order_domain": bool(pre.get("order_domain"))},
         "recording": _recording(rec, fs),
+        "ias": "as given" if rec.measured is None else
+               "measured by the file's encoder" if rec.measured else "true IAS",
         "operating": None if operating is None else {
             "input_rpm": rpm, "load_torque_nm": torque,
             "from_file": [n for n in ("input_rpm", "load_torque")
@@ -457,7 +471,9 @@ def predict_file(path, checkpoint, *, variable=None, row=None, fs=None, device="
         JSON-ready: ``checkpoint`` (its kind), ``recording``, ``windows`` (count,
         samples, duration [s]), ``per_window``; for a rig classifier ``shaft``,
         ``bearing``, ``shares`` (per class) and ``verdict`` (``class``, ``share``);
-        for an IAS CNN ``operating`` (``from_file``: the values the file gave),
+        for an IAS CNN ``ias`` (what was read of a dataset row: ``"measured by the
+        file's encoder"`` or ``"true IAS"``, as the network was trained; another
+        recording ``"as given"``), ``operating`` (``from_file``: the values the file gave),
         ``reference``, ``overridden`` (per flag given over the file's value, ``given`` and
         ``file``), ``kinds`` (per fault kind its
         ``share`` of windows, ``mean_probability``, ``present``, ``threshold``) and
@@ -481,7 +497,8 @@ def predict_file(path, checkpoint, *, variable=None, row=None, fs=None, device="
                         f"the carrier IAS [rad/s] at {float(meta['fs']):g} Hz; "
                         "--input-rpm, --load-torque, --reference as its meta says")
     stored = kind == "ias_cnn" and _needs(meta["preprocess"])["reference"]
-    rec = read_recording(path, variable, row, reference=stored)
+    measure = kind == "ias_cnn" and meta["measured"]  # a dataset row, as trained on
+    rec = read_recording(path, variable, row, reference=stored, measure=measure)
     if kind == "rig_classifier":
         return _predict_rig(checkpoint, meta, rec, fs, options)
     return _predict_cnn(checkpoint, meta, rec, fs, {**options, "variable": variable}, device)
@@ -504,6 +521,7 @@ def format_report(report: dict) -> str:
         v = report["verdict"]
         lines += ["", f"verdict: {v['class']} ({v['share']:.0%} of the windows)"]
         return "\n".join(lines)
+    lines.append(f"ias         {report['ias']}")
     if report["operating"] is not None:
         op = report["operating"]
         rpm = "-" if op["input_rpm"] is None else f"{op['input_rpm']:g} rpm"

@@ -57,6 +57,11 @@ class Recording:
         For a row of a dataset file, where asked (``read_recording(..., reference=True)``)
         and the file holds one: the row's stored healthy reference [rad/s], its unit's
         healthy IAS at the row's condition, as many samples as ``signal``.
+    measured : bool or None
+        For a row of a dataset file: True where ``signal`` and ``reference`` are the IAS
+        its unit's encoder measures of the stored true IAS (``read_recording(...,
+        measure=True)``), False where they are the stored true IAS; None for any other
+        recording (read as given).
     """
 
     signal: np.ndarray
@@ -69,6 +74,7 @@ class Recording:
     case: object = None
     operating: tuple[float, float] | None = None
     reference: np.ndarray | None = None
+    measured: bool | None = None
 
 
 def _scalar(value):
@@ -266,7 +272,32 @@ def _refuse_text(path, column: int, name: str, skip: int) -> None:
                                  "accepted a number in every row of a signal or time column")
 
 
-def _read_hdf5(path, variable, row, reference=False) -> Recording:
+def _measure_row(path, row: int, x: np.ndarray, reference: np.ndarray | None):
+    """A dataset row's true IAS and reference [rad/s] as its unit's encoder measures them.
+
+    The torch Dataset's measurement (:class:`datasets.torch_dataset.IASDataset` with
+    ``measure=True``): :meth:`datasets.measurement.FileEncoder.measure` of the file's
+    encoder with the row's unit, nominal speed and jitter seed (``records/encoder_seed``,
+    ``records/reference_encoder_seed`` for the reference), from the file's record table.
+    """
+    from datasets.measurement import FileEncoder
+    from datasets.splits import read_table
+
+    try:
+        encoder = FileEncoder.of_file(path)
+        t = read_table([path], scan_samples=False)  # the row's samples read already
+    except ValueError as exc:
+        raise InputError(f"{path}: signals[{row}] cannot be read as its unit's encoder "
+                         f"measures it ({exc})") from None
+
+    def measured(ias, seed):
+        return encoder.measure(ias, t.fs, t.unit[row], t.nominal_speed[row], seed[row])
+
+    return (measured(x, t.encoder_seed),
+            None if reference is None else measured(reference, t.reference_encoder_seed))
+
+
+def _read_hdf5(path, variable, row, reference=False, measure=False) -> Recording:
     import h5py
 
     from datasets.file_check import DatasetFileError, check_open_file, open_dataset_file
@@ -314,12 +345,15 @@ def _read_hdf5(path, variable, row, reference=False) -> Recording:
         except OSError as exc:  # a chunk that cannot be read
             raise InputError(f"{path}: signals[{row}] cannot be read ({exc})") from None
         x = _vector(path, data["signals"][0], f"signals[{row}]")
+        ref = _vector(path, data["references"][0], f"references[{row}]") if reference \
+            else None
+        if measure:
+            x, ref = _measure_row(path, row, x, ref)
         rpm, torque = (float(v) for v in data["operating"][0])
         return Recording(signal=x, fs=float(data["fs"]), shaft_hz=None, speed_source="",
                          quantity="ias", file=str(path), variable=f"signals[{row}]",
-                         case=data["base_case"], operating=(rpm, torque),
-                         reference=_vector(path, data["references"][0], f"references[{row}]")
-                         if reference else None)
+                         case=data["base_case"], operating=(rpm, torque), reference=ref,
+                         measured=bool(measure))
     from sim.record import read_record
 
     try:
@@ -346,7 +380,8 @@ def _read_hdf5(path, variable, row, reference=False) -> Recording:
                      else "acceleration", file=str(path), variable=name, case=result.case)
 
 
-def read_recording(path, variable=None, row=None, *, reference: bool = False) -> Recording:
+def read_recording(path, variable=None, row=None, *, reference: bool = False,
+                   measure: bool = False) -> Recording:
     """Read one signal and what the file says about it.
 
     Parameters
@@ -365,6 +400,11 @@ def read_recording(path, variable=None, row=None, *, reference: bool = False) ->
     reference : bool
         Also read a dataset row's stored healthy reference (``Recording.reference``),
         where the file holds references (a file without them gives None).
+    measure : bool
+        Read a dataset row (and its reference) as its unit's encoder measures the stored
+        true IAS, as the torch Dataset serves it with ``measure=True``
+        (:mod:`datasets.measurement`; an error for a file made without an encoder). Any
+        other recording is read as given: it is a measurement already.
 
     Raises
     ------
@@ -386,7 +426,7 @@ def read_recording(path, variable=None, row=None, *, reference: bool = False) ->
     if suffix in readers:
         rec = readers[suffix](path, variable)
     elif suffix in (".h5", ".hdf5", ".hdf"):
-        rec = _read_hdf5(path, variable, row, reference)
+        rec = _read_hdf5(path, variable, row, reference, measure)
     else:
         raise InputError(f"{path}: unknown file type {suffix!r}: accepted .mat, .npy, .npz, "
                          ".csv, .h5, .hdf5")

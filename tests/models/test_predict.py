@@ -128,19 +128,23 @@ def feature_count_names(clf: RigClassifier) -> list[str]:
 
 @pytest.fixture(scope="module")
 def cnn_runs(schema2_dataset, tmp_path_factory, torch_one_thread):  # noqa: F811
-    """Two tiny networks of one epoch: plain, and read against each record's stored
-    healthy reference with its load torque (what the benchmark's network reads)."""
+    """Three tiny networks of one epoch: plain; read against each record's stored
+    healthy reference with its load torque; and that on the IAS as each unit's encoder
+    measures it (what the benchmark's network reads, data.measured=true)."""
     common = ("data.split.by=unit", "model=wdcnn_small", "data.length=512",
               "trainer.max_epochs=1", "trainer.patience=null")
     plain = tmp_path_factory.mktemp("plain")
     train.train(compose_train(schema2_dataset, *common), plain)
+    reference = ("+data.record_spectrum={nfft:2048,bins:128}",
+                 "data.healthy_reference=stored", "data.scalars=[load_torque]")
     stored = tmp_path_factory.mktemp("stored")
-    train.train(compose_train(schema2_dataset, *common,
-                              "+data.record_spectrum={nfft:2048,bins:128}",
-                              "data.healthy_reference=stored", "data.scalars=[load_torque]"),
-                stored)
+    train.train(compose_train(schema2_dataset, *common, *reference), stored)
+    measured = tmp_path_factory.mktemp("measured")
+    train.train(compose_train(schema2_dataset, *common, *reference, "data.measured=true"),
+                measured)
     return {"plain": plain / "checkpoints" / "best.pt",
-            "stored": stored / "checkpoints" / "best.pt"}
+            "stored": stored / "checkpoints" / "best.pt",
+            "measured": measured / "checkpoints" / "best.pt"}
 
 
 @pytest.fixture(scope="module")
@@ -317,3 +321,63 @@ def test_a_dataset_row_brings_its_condition_and_healthy_reference(capsys, cnn_ru
     line = refused(capsys, bare, "--row", row, "--checkpoint", ckpt)
     assert line.endswith(f"(--reference FILE); {bare} holds no healthy references")
     assert line.startswith("predict: error: --reference: missing: this IAS CNN reads")
+
+
+def served_scores(ckpt, path, row: int, measure: bool) -> np.ndarray:
+    """The network's scores on a row as the torch Dataset serves it (train.py's
+    evaluation: the centre crop, the row's stored reference; no noise), measured by the
+    file's encoder or not."""
+    import torch
+
+    from datasets.torch_dataset import IASDataset
+    from models.learned.cnn_diagnoser import CNNDiagnoser
+    from models.learned.training import by_record, run_batches
+
+    diag = CNNDiagnoser.from_checkpoint(ckpt, device="cpu")
+    pre = load_checkpoint(ckpt)["meta"]["preprocess"]
+    ds = IASDataset(path, [row], length=pre["length"], crop="center",
+                    normalize=pre["normalize"], scalars=pre["scalars"],
+                    record_spectrum=pre["record_spectrum"],
+                    healthy_reference=diag.reference(), measure=measure)
+    out = run_batches(diag.model_, torch.utils.data.DataLoader(ds, batch_size=4),
+                      device=torch.device("cpu"), collect=True)
+    return by_record(out)["diagnosis"].scores[0]
+
+
+def test_a_dataset_row_is_read_as_the_network_was_trained(capsys, cnn_runs,
+                                                           schema2_dataset,  # noqa: F811
+                                                           tmp_path):
+    """A network trained on the measured IAS (data.measured=true) reads a dataset row (the
+    true IAS) and its reference through the unit's encoder, as the torch Dataset serves
+    them with measure=True; one trained on the true IAS reads them as stored; a recording
+    of one's own is read as given. The report says which."""
+    row = 5
+    served = {(name, measure): served_scores(cnn_runs[name], schema2_dataset, row, measure)
+              for name in ("measured", "stored") for measure in (True, False)}
+    for name, measure, ias in (("measured", True, "measured by the file's encoder"),
+                               ("stored", False, "true IAS")):
+        code, out, _ = run(capsys, schema2_dataset, "--row", row, "--checkpoint",
+                           cnn_runs[name], "--device", "cpu", "--json")
+        assert code == 0
+        report = json.loads(out)
+        assert report["ias"] == ias
+        np.testing.assert_allclose(report["per_window"]["probabilities"],
+                                   served[name, measure][None], rtol=1e-5, atol=1e-7)
+        code, out, _ = run(capsys, schema2_dataset, "--row", row, "--checkpoint",
+                           cnn_runs[name], "--device", "cpu")
+        assert f"ias         {ias}" in out.splitlines()
+    # The measurement matters: the measured network's scores on the true IAS differ.
+    assert np.abs(served["measured", True] - served["measured", False]).max() > 1e-4
+    # The same row and reference as files of one's own: read as given (the true IAS here).
+    arrays = load_arrays(schema2_dataset, rows=[row], references=True)
+    fs, torque = float(arrays["fs"]), float(arrays["operating"][0, 1])
+    np.savez(tmp_path / "row.npz", signal=arrays["signals"][0], fs=fs)
+    np.savez(tmp_path / "reference.npz", signal=arrays["references"][0], fs=fs)
+    code, out, _ = run(capsys, tmp_path / "row.npz", "--checkpoint", cnn_runs["measured"],
+                       "--device", "cpu", "--load-torque", torque, "--reference",
+                       tmp_path / "reference.npz", "--json")
+    assert code == 0
+    report = json.loads(out)
+    assert report["ias"] == "as given"
+    np.testing.assert_allclose(report["per_window"]["probabilities"],
+                               served["measured", False][None], rtol=1e-5, atol=1e-7)
