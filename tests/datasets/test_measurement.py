@@ -63,9 +63,105 @@ def test_snr_on_the_reference_sets_the_noise_on_the_units_healthy_power(tiny_dat
     assert np.var(noisy - clean) == pytest.approx(expected, rel=0.15)
     _, theirs = own.measured(faulty)
     assert np.var(theirs - clean) == pytest.approx(np.var(clean) / 10 ** (snr / 10), rel=0.15)
-    # and with measure, on the measured reference (its own jitter seed)
-    both = IASDataset(tiny_dataset, snr_db=snr, snr_on="reference", measure=True)
-    assert np.isfinite(both.measured(faulty)[1]).all()
+    # and with measure, on the measured reference (its own jitter seed): the recipe's path
+    both = IASDataset(tiny_dataset, snr_db=snr, snr_on="reference", measure=True,
+                      noise_seed=2)
+    plain = IASDataset(tiny_dataset, measure=True)
+    ratios = [np.var(both.measured(r)[1] - plain.measured(r)[1])
+              / (np.var(_measured_reference(plain, r)) / 10 ** (snr / 10))
+              for r in range(len(kinds))]
+    # One record's noise power scatters by sqrt(2 / 2048) = 3 %, the mean of eight by 1 %;
+    # the true reference's power is 8 % to 170 % above the measured one's on these records.
+    assert np.all(np.abs(np.subtract(ratios, 1)) < 0.12) and abs(np.mean(ratios) - 1) < 0.04
+
+
+def _measured_reference(ds, record):
+    """A record's healthy reference as its unit's encoder measures it (its own seed)."""
+    return FileEncoder.of_file(ds.paths[0]).measure(
+        ds.read_reference(record), ds.fs, int(ds.table.unit[record]),
+        float(ds.table.nominal_speed[record]), int(ds.table.reference_encoder_seed[record]))
+
+
+def _stored(path, **kwargs):
+    """The loader as data=benchmark_schema2 builds it: measured, each record read against
+    its own stored reference (which gets the noise of the record's sensor, measured)."""
+    from datasets.healthy_reference import StoredReference
+
+    spectrum = {"nfft": 2048, "bins": 128, "floor_db": -80.0}
+    return IASDataset(path, measure=True, record_spectrum=spectrum,
+                      healthy_reference=StoredReference(spectrum, False, 1024), **kwargs)
+
+
+@pytest.mark.parametrize("snr_on", ["reference", "record"])
+def test_a_stored_reference_gets_noise_of_its_own_at_the_records_noise_power(tiny_dataset,
+                                                                            snr_on):
+    """The same sensor, another run: the reference's noise has the power the record's has
+    (the measured reference's, or the measured record's, over 10^(SNR/10)), from a stream
+    independent of the record's."""
+    snr = 3.0
+    noisy = _stored(tiny_dataset, snr_db=snr, snr_on=snr_on, noise_seed=4)
+    clean = _stored(tiny_dataset)
+    powers, correlations = [], []
+    for r in range(len(clean.records)):
+        _, x, ref = clean._measured(r)
+        _, x_noisy, ref_noisy = noisy._measured(r)
+        np.testing.assert_array_equal(ref, _measured_reference(clean, r))
+        on = ref if snr_on == "reference" else x
+        expected = np.var(on) / 10 ** (snr / 10)
+        powers += [np.var(x_noisy - x) / expected, np.var(ref_noisy - ref) / expected]
+        correlations.append(np.corrcoef(x_noisy - x, ref_noisy - ref)[0, 1])
+    # 2048 samples a record: a noise power scatters by 3 %, a correlation by 0.022 (the
+    # means over eight records by 1 % and 0.008)
+    assert np.all(np.abs(np.subtract(powers, 1)) < 0.12) and abs(np.mean(powers) - 1) < 0.04
+    assert np.all(np.abs(correlations) < 0.1) and abs(np.mean(correlations)) < 0.035
+
+
+def test_train_time_noise_is_the_benchmarks_for_the_same_record_and_snr(tiny_dataset,
+                                                                       tmp_path, monkeypatch):
+    """data=benchmark_schema2 (measured, noise on the stored reference) and
+    ``diagnosis.py --measured --noise-on reference`` add noise of one power to a record and
+    to its reference at one SNR: a method tuned on one is scored on the same noise."""
+    from tests.conftest import load_benchmark
+
+    bench = load_benchmark("diagnosis")
+    seen = {}
+
+    class Spy:  # keeps every record it is fitted on or asked about, with its reference
+        def fit(self, records, labels):
+            seen.update(self.keep(records))
+            return self
+
+        def predict(self, records):
+            from models.base import Diagnosis
+
+            seen.update(self.keep(records))
+            none = np.zeros((len(records.signals), 6), bool)
+            return Diagnosis(kinds=none, scores=none.astype(float),
+                             contributions=none.astype(float))
+
+        @staticmethod
+        def keep(records):  # each row named by the measured record it is nearest to
+            return {int(np.argmin([np.mean((x - c) ** 2) for c in measured])): (x, ref)
+                    for x, ref in zip(records.signals, records.references, strict=True)}
+
+    clean = _stored(tiny_dataset)
+    measured = [clean._measured(r)[1] for r in range(len(clean.records))]
+    monkeypatch.setattr(bench, "methods", lambda *args, **kwargs: {"trees": Spy()})
+    snr = 0.0
+    assert bench.main(["--data", str(tiny_dataset), "--out", str(tmp_path), "--measured",
+                       "--noise-on", "reference", "--snr", str(snr), "--methods", "trees",
+                       "--split-by", "unit", "--no-operating-split"]) == 0
+    assert sorted(seen) == list(range(len(measured)))  # every record, fit or scored
+    loader = _stored(tiny_dataset, snr_db=snr, snr_on="reference", noise_seed=1)
+    ratios = []
+    for r, (x, ref) in seen.items():
+        _, x_clean, ref_clean = clean._measured(r)
+        _, x_train, ref_train = loader._measured(r)
+        for bench_noise, train_noise in ((x - x_clean, x_train - x_clean),
+                                         (ref - ref_clean, ref_train - ref_clean)):
+            ratios.append(np.var(bench_noise) / np.var(train_noise))
+    # the ratio of two noise powers of 2048 samples scatters by 4.4 %, the mean of 16 by 1.1 %
+    assert np.all(np.abs(np.subtract(ratios, 1)) < 0.18) and abs(np.mean(ratios) - 1) < 0.05
 
 
 def test_bad_options_are_refused(tiny_dataset, synthetic_dataset):

@@ -273,21 +273,30 @@ def test_stored_records_hold_their_unit_seeds_and_labels(serial_file):
             assert 0 < interaction[row] < np.inf
         # compound, m alone and the twin for m >= 2; and the reference (random effects)
         assert simulations[row] == 1 + (m + 1 if m >= 2 else 0) + 1
-        # the reference is its own realisation, never a copy of the record
-        assert not np.array_equal(refs[row], signals[row])
+        if m == 0:  # its reference is the same gearbox at the same condition: another run
+            assert not np.array_equal(refs[row], signals[row])
     assert {int(k.sum()) for k in kinds} >= {0, 1, 2}, "the fixture should hold every case"
 
 
 def test_the_reference_is_the_units_healthy_gearbox_with_its_own_seed(serial_file):
     with h5py.File(serial_file, "r") as f:
-        case = sim.Case.from_dict(json.loads(f["records/case"][0]))
-        seed = int(f["records/reference_seed"][0])
+        cases = [sim.Case.from_dict(json.loads(c)) for c in f["records/case"][:]]
+        seeds = f["records/reference_seed"][:]
         ref = f["references"][0].astype(np.float64) + f["records/nominal_speed"][0]
-    healthy = replace(case, faults=(), effects=replace(case.effects, seed=seed))
-    again = sim.simulate(healthy).carrier_ias
-    np.testing.assert_allclose(ref, again, rtol=0, atol=1e-9)  # float32 rounding
-    twin = sim.simulate(replace(healthy, effects=case.effects)).carrier_ias
-    assert np.abs(twin - again).max() > 1e-6  # independent randomness
+    ratios = []
+    for row, case in enumerate(cases):
+        healthy = replace(case, faults=(), effects=replace(case.effects, seed=int(seeds[row])))
+        again = sim.simulate(healthy).carrier_ias
+        if row == 0:
+            np.testing.assert_allclose(ref, again, rtol=0, atol=1e-9)  # float32 rounding
+        twin = sim.simulate(replace(healthy, effects=case.effects)).carrier_ias
+        ratios.append(np.var(twin - again) / ((np.var(twin) + np.var(again)) / 2))
+    # Independent randomness: the healthy gearbox with the record's random draws and with
+    # the reference's differ by about as much as each fluctuates (independent runs of one
+    # random drive: twice; these 0.2 s records hold few cycles of the 1-5 Hz noises, 1.1 on
+    # average, 0.25 to 1.95). Had the reference reused the record's speed-control noise,
+    # 0.15; its speed and load noise, 0.0006, which a difference > 1e-6 rad/s let pass.
+    assert np.mean(ratios) > 0.5, ratios
 
 
 def test_split_by_unit_on_a_generated_file(serial_file):

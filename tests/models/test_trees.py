@@ -34,13 +34,33 @@ def data(single_fault_dataset):
     return arrays
 
 
+@pytest.fixture(scope="module")
+def independent(data):
+    """The records and their references, each with a sensor's white noise of its own
+    stream at 40 dB on the reference's fluctuation power (as ``benchmarks/diagnosis.py``
+    gives a reference noise of its own): no healthy record is its reference bit for bit,
+    the case the benchmark's guard refuses (:func:`datasets.splits.refuse_shared_references`)."""
+    from datasets.features import add_noise
+    from datasets.splits import refuse_shared_references
+
+    refs = data["references"]
+    power = np.mean((refs - refs.mean(axis=1, keepdims=True)) ** 2, axis=1)
+    out = dict(data)
+    for key, stream in (("signals", ()), ("references", (1,))):
+        out[key] = np.stack([add_noise(x, 40.0, np.random.default_rng([0, i, *stream]), p)
+                             for i, (x, p) in enumerate(zip(data[key], power, strict=True))])
+    refuse_shared_references(out["references"], out["signals"])
+    return out
+
+
 def halves(data, seed=0):
     rows = np.random.default_rng(seed).permutation(len(data["index"]))
     return rows[: rows.size // 2], rows[rows.size // 2:]
 
 
-@pytest.mark.parametrize("reference", [False, True])
-def test_the_trees_beat_chance(data, reference):
+@pytest.mark.parametrize(("reference", "records"), [(False, "data"), (True, "independent")])
+def test_the_trees_beat_chance(request, reference, records):
+    data = request.getfixturevalue(records)  # with a reference: one that is no copy
     train, test = halves(data)
     diagnoser = TreeDiagnoser(data["base_case"], reference=reference)
     diagnoser.fit(Records.from_arrays(data, train), {"kinds": data["kinds"][train]})
@@ -50,8 +70,9 @@ def test_the_trees_beat_chance(data, reference):
     # most that probability; 16 or more of 32 has a binomial tail below 1e-5.
     classes, counts = np.unique(data["class_id"][train], return_counts=True)
     chance = float(np.mean(data["class_id"][test] == classes[np.argmax(counts)]))
-    # measured: 0.56 without the reference, 0.50 with it, against 0.16 for chance
-    # (0.50 to 0.78 over four splits, chance 0.06 to 0.25)
+    # measured: 0.56 without the reference (0.50 to 0.78 over four splits, chance 0.06 to
+    # 0.25), 0.50 with the independent references (0.47 to 0.50 over three noise seeds),
+    # against 0.16 for chance
     assert result["exact_match"] >= max(2 * chance, chance + 0.25), (result, chance)
 
 
