@@ -56,6 +56,23 @@ def test_a_unit_without_errors_is_the_ideal_gearbox():
     assert_the_golden_record(sim.simulate(case), "compound", channels=("carrier_ias",))
 
 
+@pytest.mark.parametrize("name", ["healthy", "compound"])
+def test_the_effects_kernel_with_every_effect_off_is_the_ideal_kernel_bit_for_bit(name):
+    """Both kernels on this machine in this run: the one compiled for the effects, with
+    every switch off, does the ideal kernel's arithmetic operation for operation."""
+    from sim.integrate import prepare, rk4
+    from sim.rhs import EFFECTS_ARG, effect_arrays
+
+    run = prepare(replace(golden_case(name), signal=sim.Signal(duration=0.05,
+                                                               settle_time=0.05)))
+    assert run.args[EFFECTS_ARG] is None  # every effect off: the ideal kernel
+    switched_off = run.args[:EFFECTS_ARG] + (effect_arrays(run.model),)
+    assert not switched_off[EFFECTS_ARG][0].any()
+    ideal, general = (rk4(run.q0.copy(), np.zeros_like(run.q0), 0.0, run.dt, run.n_steps,
+                          *run.recorders, args)[0] for args in (run.args, switched_off))
+    np.testing.assert_array_equal(general, ideal)
+
+
 def _line_width(f, p, centre, sigma):
     """rms width of a line about its centroid, over +-4 sigma, the background removed."""
     near = np.abs(f - centre) <= 4 * sigma
