@@ -18,7 +18,7 @@ QUIET_TRAIN := trainer.progress=false
 .DEFAULT_GOAL := help
 .PHONY: help env demo demo-sim test test-slow lint bench bench-projection bench-diagnosis \
 	archive-bench-schema1 archive-bench-20k archive-bench-long archive-bench-long-10k \
-	archive-bench-without-same-part clean
+	archive-bench-without-same-part clean clean-numba
 
 help:  ## this list
 	@awk 'BEGIN {FS = ":.*## "} /^[a-zA-Z0-9_-]+:.*## / {printf "  %-34s %s\n", $$1, $$2}' \
@@ -149,3 +149,10 @@ archive-bench-without-same-part: env  ## archived: no same-part compounds, noise
 
 clean:  ## remove .venv/, outputs/ and caches (data/ stays)
 	rm -rf $(VENV) outputs .pytest_cache
+	$(MAKE) clean-numba
+
+# numba's cache notices a change of a kernel's own file, not of a function it calls from
+# another file (sim/rhs.py's, inlined into sim/integrate.py's rk4): after such an edit,
+# clear it, or a kernel keeps the old code (CONTRIBUTING.md).
+clean-numba:  ## remove numba's compiled kernels (after editing a kernel another file calls)
+	find sim benchmarks datasets models -name '*.nbi' -delete -o -name '*.nbc' -delete
