@@ -11,6 +11,7 @@ import time
 from pathlib import Path
 
 import numpy as np
+import pytest
 
 import train
 from tests.test_train import REPO, same_weights, weights, write_learnable_dataset
@@ -37,6 +38,7 @@ def metrics(run_dir: Path) -> list[dict]:
             for row in train.read_metrics(run_dir / "metrics.csv")]
 
 
+@pytest.mark.slow  # ~40 s: trains and kills the run at several points
 def test_sigkill_anywhere_then_resume_ends_bit_identical(tmp_path):
     data = write_learnable_dataset(tmp_path / "learnable.h5", 160)
     whole = tmp_path / "whole"

@@ -30,6 +30,7 @@ def test_line_levels_take_the_peak_near_each_harmonic(bench):
     np.testing.assert_allclose(bench.line_levels(spectrum), [[1, 2, 3, 4, 5]])
 
 
+@pytest.mark.slow  # ~25 s: simulates the probe's records
 def test_a_line_rescaled_by_the_fault_is_found_against_the_reference_only(bench):
     """A kind that raises a line by 2 dB, where the healthy line stands 2 dB higher at each
     next condition (so a faulty record's level is the next condition's healthy one): the
