@@ -368,6 +368,11 @@ class GenerateConfig:
         return fingerprint_of(self.resolved, ignore)
 
 
+ADDED_AT_THEIR_OLD_VALUE = {("effects", "fault_streams"): "list_position"}
+"""Config fields added after files were written, with the value that gives those files'
+records: at that value they leave a config's fingerprint as it was."""
+
+
 def fingerprint_of(resolved: dict, ignore: tuple[str, ...] = ()) -> str:
     """:meth:`GenerateConfig.fingerprint` of a resolved config (as a dataset file stores it)."""
     import hashlib
@@ -380,6 +385,12 @@ def fingerprint_of(resolved: dict, ignore: tuple[str, ...] = ()) -> str:
                           if k != "name"}
     content["dataset"] = {k: v for k, v in content["dataset"].items()
                           if k not in ("output", "overwrite", "name", "reuse", *ignore)}
+    # A field added later, at the value that gives the records made before it, hashes as
+    # its absence: a file made before the field existed keeps its fingerprint.
+    for (group, name), before in ADDED_AT_THEIR_OLD_VALUE.items():
+        values = content.get(group)
+        if isinstance(values, dict) and values.get(name, before) == before:
+            content[group] = {k: v for k, v in values.items() if k != name}
     return hashlib.sha256(json.dumps(content, sort_keys=True, default=str)
                           .encode()).hexdigest()[:16]
 

@@ -233,6 +233,7 @@ def fault_ball_terms(case, faults: np.ndarray, offsets: np.ndarray) -> tuple:
     out = np.zeros((faults.shape[0], n_balls, 2))
     out[:, :, 0] = 1.0
     steps = ball_steps(offsets)
+    keys = fault_keys(faults, fx.fault_streams)
     for f in range(faults.shape[0]):
         kind, planet, order = int(faults[f, 0]), int(faults[f, 1]), faults[f, 2]
         if kind <= 1:
@@ -243,14 +244,33 @@ def fault_ball_terms(case, faults: np.ndarray, offsets: np.ndarray) -> tuple:
             phase = np.zeros(n_balls)
             scale = np.ones(n_balls)
             if fx.ball_waviness_phases:
-                phase = stream(fx.seed, "ball_phase", planet, f).uniform(0, 2 * math.pi,
-                                                                         n_balls)
+                phase = stream(fx.seed, "ball_phase", *keys[f]).uniform(0, 2 * math.pi,
+                                                                        n_balls)
             if fx.ball_waviness_spread > 0:
                 scale = np.clip(1.0 + fx.ball_waviness_spread * stream(
-                    fx.seed, "ball_amplitude", planet, f).standard_normal(n_balls), 0, None)
+                    fx.seed, "ball_amplitude", *keys[f]).standard_normal(n_balls), 0, None)
             out[f, :, 0] = scale * np.cos(phase)
             out[f, :, 1] = scale * np.sin(phase)
     return start, out
+
+
+def fault_keys(faults: np.ndarray, keyed_on: str) -> list[tuple[int, ...]]:
+    """Each packed fault's key in its streams (:attr:`sim.Effects.fault_streams`).
+
+    ``identity``: (planet, kind, how many faults of that kind on that planet come
+    before it), the same for a fault alone as in any compound that holds it;
+    ``list_position``: (planet, its row), schema 2.0's key.
+    """
+    keys, seen = [], {}
+    for f in range(faults.shape[0]):
+        kind, planet = int(faults[f, 0]), int(faults[f, 1])
+        if keyed_on == "identity":
+            index = seen.get((kind, planet), 0)
+            seen[(kind, planet)] = index + 1
+            keys.append((planet, kind, index))
+        else:
+            keys.append((planet, f))
+    return keys
 
 
 def needs_ball_terms(case) -> bool:

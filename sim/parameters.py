@@ -411,6 +411,8 @@ class Fault:
 
 
 AXES = ("horizontal", "vertical")
+FAULT_STREAMS = ("list_position", "identity")
+"""How a fault's own random draws are keyed (:attr:`Effects.fault_streams`)."""
 """Orientations of the gearbox's axis: gravity acts in the gears' plane, or along the axis."""
 
 
@@ -460,6 +462,14 @@ class Effects:
         fraction of the input speed, rms (below 0.05).
     speed_noise_bandwidth : float
         Its bandwidth [Hz].
+    fault_streams : str
+        What keys a fault's own draws (a ball waviness's per-ball phases and amplitudes),
+        one of :data:`FAULT_STREAMS`. ``identity``: the fault's kind, planet and index
+        among the faults of that kind on that planet, so that a fault alone draws what
+        it draws in a compound, as the contribution labels need. ``list_position`` (the
+        default, schema 2.0's): its place in the case's fault list, where the faults
+        are sorted by kind, so that a ball waviness beside a race waviness draws other
+        phases in the compound than alone (issue 37's label bug).
     """
 
     seed: int = 0
@@ -477,6 +487,7 @@ class Effects:
     load_periodic_frequency: float = 0.0
     speed_noise_rms: float = 0.0
     speed_noise_bandwidth: float = 5.0
+    fault_streams: str = "list_position"
 
     def __post_init__(self) -> None:
         p = "effects"
@@ -495,6 +506,8 @@ class Effects:
                   "speed_noise_bandwidth")
         _non_negative(self, p, "load_periodic_frequency")
         _require(self.axis in AXES, f"{p}.axis", self.axis, f"one of {AXES}")
+        _require(self.fault_streams in FAULT_STREAMS, f"{p}.fault_streams",
+                 self.fault_streams, f"one of {FAULT_STREAMS}")
 
     @property
     def random(self) -> bool:

@@ -14,3 +14,4 @@ load_periodic_amplitude: 0.0     # periodic load component, fraction of the load
 load_periodic_frequency: 0.0     # [Hz]
 speed_noise_rms: 0.0             # motor speed-control noise, fraction of the input speed, rms
 speed_noise_bandwidth: 5.0       # [Hz]
+fault_streams: list_position     # what keys a fault's own draws: list_position (schema 2.0) | identity

@@ -173,3 +173,22 @@ def test_the_stored_config_holds_the_named_bearings_fields(tmp_path):
     default = load_config(compose_generate(out))
     assert default.resolved["bearing"]["name"] == "planet_6305"
     assert default.fingerprint() != config.fingerprint()
+
+
+def test_the_fault_stream_key_reaches_the_records_and_only_identity_moves_the_fingerprint(
+        tmp_path):
+    """effects.fault_streams is a field of the records' effects; at schema 2.0's value
+    (list_position) a config hashes as one written before the field existed, so the files
+    made before it keep their fingerprint; identity gives other records, another hash."""
+    from datasets.sampling import draw_record
+    from datasets.schema import fingerprint_of
+
+    out = f"dataset.output={tmp_path}/d.h5"
+    old, new = (load_config(compose_generate("dataset=small", out,
+                                             f"effects.fault_streams={key}"))
+                for key in ("list_position", "identity"))
+    assert draw_record(new, 3).case(new).effects.fault_streams == "identity"
+    assert draw_record(old, 3).case(old).effects.fault_streams == "list_position"
+    before = dict(old.resolved)
+    before["effects"] = {k: v for k, v in before["effects"].items() if k != "fault_streams"}
+    assert fingerprint_of(before) == old.fingerprint() != new.fingerprint()

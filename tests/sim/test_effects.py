@@ -73,6 +73,43 @@ def test_the_effects_kernel_with_every_effect_off_is_the_ideal_kernel_bit_for_bi
     np.testing.assert_array_equal(general, ideal)
 
 
+BALL_WAVINESS = sim.Fault("distributed_ball", order=6, amplitude=1e-6)
+INNER_WAVINESS = sim.Fault("distributed_inner", order=8, amplitude=2e-6)
+
+
+def _ball_terms(case):
+    """Each fault's per-ball terms, by kind (one fault of each kind here)."""
+    model = build_model(case, "nonlinear")
+    return {sim.FAULT_KINDS[int(row[0])]: model.effects.fault_ball[f]
+            for f, row in enumerate(model.faults)}
+
+
+@pytest.mark.parametrize("keyed_on", ["identity", "list_position"])
+def test_a_ball_waviness_draws_alone_what_it_draws_in_a_compound_keyed_on_its_identity(
+        keyed_on):
+    """A compound's faults are sorted by kind (datasets.sampling), so the ball waviness
+    sits behind the race waviness. Keyed on its identity (kind, planet, index among its
+    kind on its planet), its per-ball phases and amplitudes are those of its run alone,
+    which the contribution labels compare it with; keyed on the list position (schema
+    2.0's), they are not."""
+    fx = sim.Effects(seed=7, ball_waviness_phases=True, ball_waviness_spread=0.1,
+                     fault_streams=keyed_on)
+    compound = sim.Case(effects=fx, faults=(INNER_WAVINESS, BALL_WAVINESS))  # by kind
+    alone = compound.with_faults(BALL_WAVINESS)
+    in_compound = _ball_terms(compound)["distributed_ball"]
+    by_itself = _ball_terms(alone)["distributed_ball"]
+    assert not np.allclose(in_compound, [1.0, 0.0])  # drawn, not the ideal bearing's
+    if keyed_on == "identity":
+        np.testing.assert_array_equal(in_compound, by_itself)
+    else:
+        assert not np.allclose(in_compound, by_itself)
+
+
+def test_an_unknown_fault_stream_key_is_refused():
+    with pytest.raises(sim.ParameterError, match="effects.fault_streams"):
+        sim.Effects(fault_streams="order")
+
+
 def _line_width(f, p, centre, sigma):
     """rms width of a line about its centroid, over +-4 sigma, the background removed."""
     near = np.abs(f - centre) <= 4 * sigma
