@@ -21,7 +21,7 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from benchmarks.diagnosis import figure, table  # noqa: E402
+from benchmarks.support.report import figure, table  # noqa: E402
 
 
 def merged_rows(sources) -> list[dict]:

@@ -29,8 +29,8 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from benchmarks.diagnosis import (  # noqa: E402
-    commit_state,
+from benchmarks.diagnosis import commit_state  # noqa: E402
+from benchmarks.support.report import (  # noqa: E402
     snr_cell,
     snr_heading,
     split_panels,

@@ -15,7 +15,7 @@ numba path
     (assembly, static equilibrium, settle time + duration, anti-alias
     resampling) is timed too.
 SciPy path
-    :class:`benchmarks.numpy_rhs.NumpyRHS`, a vectorised NumPy right-hand
+    :class:`benchmarks.support.numpy_rhs.NumpyRHS`, a vectorised NumPy right-hand
     side of the same assembled model (``tests/sim/test_numpy_rhs.py`` checks
     it against the numba one to 1e-9), integrated by
     ``scipy.integrate.solve_ivp(method="RK45")`` from the same static
@@ -48,7 +48,7 @@ handicap it:
   stability limit on the race modes (~20 us) rather than by accuracy.
 
 Against the kernel before schema 2
-    :mod:`benchmarks.frozen_kernel`, a frozen copy of the kernel at commit 76bd0b2,
+    :mod:`benchmarks.support.frozen_kernel`, a frozen copy of the kernel at commit 76bd0b2,
     before schema 2's effects entered it, and today's :func:`sim.integrate.rk4` take
     turns on the same assembled models, ``--repeats`` times each: the default ideal
     gearbox, the compound fault below, and today's kernel with every schema-2 effect on
@@ -95,8 +95,8 @@ import scipy  # noqa: E402
 import scipy.integrate  # noqa: E402
 
 import sim  # noqa: E402
-from benchmarks import frozen_kernel  # noqa: E402
-from benchmarks.numpy_rhs import numpy_rhs  # noqa: E402
+from benchmarks.support import frozen_kernel  # noqa: E402
+from benchmarks.support.numpy_rhs import numpy_rhs  # noqa: E402
 from sim.assembly import CAR_T, build_model  # noqa: E402
 from sim.integrate import prepare, rk4  # noqa: E402
 from sim.rhs import rhs_arrays  # noqa: E402

@@ -30,13 +30,13 @@ def test_generation_projection_measures_both_sides(capsys):
 
 
 def test_the_frozen_kernel_of_76bd0b2_makes_todays_records_and_is_timed_beside_it():
-    """benchmarks/frozen_kernel.py is the kernel before schema 2: on the ideal gearbox and
+    """benchmarks/support/frozen_kernel.py is the kernel before schema 2: on the ideal gearbox and
     the compound fault it gives today's records bit for bit (``against_frozen`` refuses
     to time kernels that differ), and every row is a ratio to its ideal gearbox."""
     import numpy as np
 
     import sim
-    from benchmarks import frozen_kernel
+    from benchmarks.support import frozen_kernel
     from sim.integrate import prepare, rk4
 
     speed = load_benchmark("sim_speed")

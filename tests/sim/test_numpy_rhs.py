@@ -1,7 +1,7 @@
 """The NumPy baseline of the speed benchmark is the same model as the numba right-hand side.
 
 ``benchmarks/sim_speed.py`` compares the numba path with
-``benchmarks/numpy_rhs.py`` integrated by SciPy; the ratio means something
+``benchmarks/support/numpy_rhs.py`` integrated by SciPy; the ratio means something
 only if both compute the same accelerations. Here they are compared at
 random states near the static equilibrium and at several times, with every
 fault kind present on three planets (one spall rectangular), at
@@ -17,11 +17,9 @@ import numpy as np
 import pytest
 
 import sim
+from benchmarks.support import numpy_rhs
 from sim.assembly import build_model
 from sim.rhs import accelerations, rhs_arrays
-from tests.conftest import load_benchmark
-
-numpy_rhs = load_benchmark("numpy_rhs")
 
 # Spalls at the load-zone centre (race spalls) or facing the outer race at t = 0 (the
 # ball spall), where ball 0 of their bearing starts: in the first few ms a loaded ball

@@ -1,0 +1,1 @@
+"""Modules the benchmark scripts share; none is run on its own."""
