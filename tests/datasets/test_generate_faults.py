@@ -53,7 +53,10 @@ def test_a_second_generator_is_refused_naming_the_first_and_a_killed_one_frees_i
     deadline = time.time() + 120
     while time.time() < deadline and not list(parts.glob("*.npz")):
         time.sleep(0.05)
+    # Paused mid-run, so it cannot finish (and free its lock) while the second is refused.
+    os.kill(first.pid, signal.SIGSTOP)
     try:
+        assert first.poll() is None, "the first generator ended before it could be paused"
         with pytest.raises(OutputLocked, match=rf"process {first.pid} on .*dataset.output"):
             generate(config(tmp_path, "d.h5", "executor=serial"))
         second = subprocess.run(cli(out, tmp_path), cwd=REPO, capture_output=True,
