@@ -368,7 +368,12 @@ class GenerateConfig:
         return fingerprint_of(self.resolved, ignore)
 
 
-ADDED_AT_THEIR_OLD_VALUE = {("effects", "fault_streams"): "list_position"}
+ADDED_AT_THEIR_OLD_VALUE = {("effects", "fault_streams"): "list_position",
+                            ("effects", "shaft_kinematics"): False,
+                            ("effects", "ball_spin_slip"): False,
+                            ("effects", "start_phases"): False,
+                            ("gearbox", "bearing_clearances"): [],
+                            ("gearbox", "bearing_contact_stiffnesses"): []}
 """Config fields added after files were written, with the value that gives those files'
 records: at that value they leave a config's fingerprint as it was."""
 

@@ -161,13 +161,23 @@ class Gearbox:
     so in the frame that turns with the carrier the offset turns backwards once per
     carrier revolution: the carrier-order excitation of the ring meshes."""
     eccentricity_ring_phase_deg: float = 0.0
+    bearing_clearances: tuple[float, ...] = ()
+    """Each planet bearing's own radial gap c [m] (one per planet, or empty: every planet
+    has ``bearing.clearance``). A unit's bearings are drawn from one tolerance class, each
+    its own."""
+    bearing_contact_stiffnesses: tuple[float, ...] = ()
+    """Each planet bearing's own Hertzian stiffness K [N/m^1.5] (one per planet, or empty:
+    ``bearing.contact_stiffness``)."""
 
     ERRORS_PER_PLANET = ("pin_error_radial", "pin_error_tangential", "eccentricity_planets",
                          "eccentricity_planet_phases_deg")
+    BEARINGS_PER_PLANET = {"bearing_clearances": (0.0, 1e-3, "0 <= m <= 0.001"),
+                           "bearing_contact_stiffnesses": (0.0, math.inf, "N/m^1.5 > 0")}
+    """Each per-planet bearing field: its (low, high) bound and the range in words."""
 
     def __post_init__(self) -> None:
         p = "gearbox"
-        for name in self.ERRORS_PER_PLANET:  # YAML and JSON give lists
+        for name in (*self.ERRORS_PER_PLANET, *self.BEARINGS_PER_PLANET):  # YAML gives lists
             object.__setattr__(self, name, tuple(getattr(self, name)))
         _check_types(self, p)
         for name in ("z_sun", "z_planet", "z_ring", "n_planets", "mesh_harmonics"):
@@ -215,6 +225,15 @@ class Gearbox:
                          and math.isfinite(value) and abs(value) <= limit, f"{p}.{name}",
                          list(values), f"numbers of magnitude <= {limit:g}"
                          + (" deg" if limit == 360.0 else " m"))
+        for name, (low, high, words) in self.BEARINGS_PER_PLANET.items():
+            values = getattr(self, name)
+            _require(len(values) in (0, self.n_planets), f"{p}.{name}", list(values),
+                     f"empty or one value per planet ({self.n_planets})")
+            for value in values:
+                _require(isinstance(value, (int, float)) and not isinstance(value, bool)
+                         and math.isfinite(value) and low <= value <= high
+                         and (value > 0 or name == "bearing_clearances"), f"{p}.{name}",
+                         list(values), f"values {words}")
         for name in ("eccentricity_sun", "eccentricity_ring"):
             value = getattr(self, name)
             _require(math.isfinite(value) and 0 <= value <= 1e-3, f"{p}.{name}", value,
@@ -411,9 +430,9 @@ class Fault:
 
 
 AXES = ("horizontal", "vertical")
+"""Orientations of the gearbox's axis: gravity acts in the gears' plane, or along the axis."""
 FAULT_STREAMS = ("list_position", "identity")
 """How a fault's own random draws are keyed (:attr:`Effects.fault_streams`)."""
-"""Orientations of the gearbox's axis: gravity acts in the gears' plane, or along the axis."""
 
 
 @dataclass(frozen=True)
@@ -470,6 +489,22 @@ class Effects:
         default, schema 2.0's): its place in the case's fault list, where the faults
         are sorted by kind, so that a ball waviness beside a race waviness draws other
         phases in the compound than alone (issue 37's label bug).
+    shaft_kinematics : bool
+        Every kinematic angle (the mesh cycle, the cages, the balls' spin, the outer
+        races', the eccentric gears' and the carrier's against gravity) follows the
+        carrier's actual angle, its nominal ``Omega t`` plus its coordinate
+        ``carrier.theta`` (the speed loop's and the load's wander with it), as on a
+        real machine; false: they advance on nominal time (schema 2.0).
+    ball_spin_slip : bool
+        A ball's spin follows its cage's slipped motion (the spin is the cage's rolling
+        relative to the races, so it slips with the cage); false: the spin keeps its
+        kinematic rate while the cage slips (schema 2.0).
+    start_phases : bool
+        Each record starts at angles of its own, drawn from ``seed``: the carrier's
+        against gravity, the mesh cycle's, each cage's, each race and ball waviness's,
+        each outer-race and ball spall's place, and each gear's turn for its
+        eccentricity. An inner-race spall stays where the fault puts it (from the load
+        zone, which the carrier fixes). False: every record starts at the same angles.
     """
 
     seed: int = 0
@@ -488,6 +523,9 @@ class Effects:
     speed_noise_rms: float = 0.0
     speed_noise_bandwidth: float = 5.0
     fault_streams: str = "list_position"
+    shaft_kinematics: bool = False
+    ball_spin_slip: bool = False
+    start_phases: bool = False
 
     def __post_init__(self) -> None:
         p = "effects"
@@ -514,13 +552,14 @@ class Effects:
         """Whether any random effect is on (the record then depends on ``seed``)."""
         return bool(self.slip_rms or self.ball_spacing_rms_deg or self.ball_waviness_phases
                     or self.ball_waviness_spread or self.load_fluctuation_rms
-                    or self.speed_noise_rms)
+                    or self.speed_noise_rms or self.start_phases)
 
     @property
     def any(self) -> bool:
         """Whether any effect is on at all."""
         return self.random or self.gravity or self.mesh_contact_loss \
-            or bool(self.load_periodic_amplitude)
+            or bool(self.load_periodic_amplitude) or self.shaft_kinematics \
+            or self.ball_spin_slip
 
 
 @dataclass(frozen=True)

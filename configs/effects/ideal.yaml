@@ -15,3 +15,6 @@ load_periodic_frequency: 0.0     # [Hz]
 speed_noise_rms: 0.0             # motor speed-control noise, fraction of the input speed, rms
 speed_noise_bandwidth: 5.0       # [Hz]
 fault_streams: list_position     # what keys a fault's own draws: list_position (schema 2.0) | identity
+shaft_kinematics: false          # kinematic angles follow the carrier's actual angle (else nominal time)
+ball_spin_slip: false            # a ball's spin slips with its cage
+start_phases: false              # each record starts at angles of its own (carrier, mesh, cages, faults)

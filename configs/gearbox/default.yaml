@@ -45,3 +45,5 @@ eccentricity_planets: []        # each planet's [m]: planet-order excitation
 eccentricity_planet_phases_deg: []
 eccentricity_ring: 0.0          # ring off the carrier's axis [m]: carrier-order excitation
 eccentricity_ring_phase_deg: 0.0
+bearing_clearances: []          # each planet bearing's own radial gap c [m], one per planet; []: bearing.clearance
+bearing_contact_stiffnesses: [] # each planet bearing's own Hertzian K [N/m^1.5]; []: bearing.contact_stiffness
