@@ -26,6 +26,7 @@ from sim.bearings import bearing_fields
 from .encoder_config import build_encoder, in_dataset
 from .encoder_config import encoder_of as encoder_of  # offered here too
 from .presets import PAPER_CASES
+from .tolerance_grades import CUSTOM, GRADES
 from .units import extreme_units
 
 
@@ -185,9 +186,17 @@ class ToleranceSpace:
     eccentricity (the sun's, each planet's, the ring's) adds to the nominal one a vector
     of magnitude ``U(0, value)`` at a phase ``U(0, 360)`` deg. Every field at 0 gives
     the nominal gearbox exactly. Which parameters each group holds:
-    :data:`datasets.units.RELATIVE`.
+    :data:`datasets.units.RELATIVE` and :data:`datasets.units.RELATIVE_ADDED`.
+
+    ``grade`` names a manufacturing grade (:data:`datasets.tolerance_grades.GRADES`): one
+    other than ``custom`` gives the pin errors, the eccentricities and the clearance
+    (replacing ``pin_error_*``, ``eccentricity_*``, ``clearance`` and, under a clearance
+    group, ``planet_clearance``); the other spreads stay the fields'.
     """
 
+    grade: str = "custom"
+    """custom (the fields give every value, as schema 2.0), schema2_0, iso_fine or
+    iso_standard (docs/MODEL.md, "Manufacturing tolerance grades")."""
     mesh_stiffness: float = 0.0
     """Sun and ring mean mesh stiffnesses."""
     support_stiffness: float = 0.0
@@ -212,17 +221,31 @@ class ToleranceSpace:
     """[m], each planet's own."""
     eccentricity_ring: float = 0.0
     """[m]"""
+    shaft_stiffness: float = 0.0
+    """The motor coupling's and the output shaft's torsional stiffnesses."""
+    speed_loop: float = 0.0
+    """The speed loop's bandwidth (its PI gains follow from it)."""
+    planet_clearance: float = 0.0
+    """Each planet bearing's own clearance about the unit's (``gearbox.bearing_clearances``)."""
+    planet_contact_stiffness: float = 0.0
+    """Each planet bearing's own Hertzian K about the unit's
+    (``gearbox.bearing_contact_stiffnesses``)."""
 
     RELATIVE_FIELDS = ("mesh_stiffness", "support_stiffness", "contact_stiffness",
                        "damping_ratio", "clearance", "mass", "inertia")
     ABSOLUTE_FIELDS = ("pin_error_radial", "pin_error_tangential", "eccentricity_sun",
                        "eccentricity_planet", "eccentricity_ring")
+    ADDED_FIELDS = ("shaft_stiffness", "speed_loop", "planet_clearance",
+                    "planet_contact_stiffness")
+    """Relative spreads added after schema 2.0 (drawn after its draws; 0 in its configs)."""
     ABSOLUTE_LIMIT = 1e-4
     """Largest absolute tolerance [m]."""
 
     def __post_init__(self) -> None:
         p = "dataset.tolerances"
-        for name in self.RELATIVE_FIELDS:
+        _require(isinstance(self.grade, str) and self.grade in GRADES, f"{p}.grade",
+                 self.grade, f"one of {', '.join(GRADES)}")
+        for name in (*self.RELATIVE_FIELDS, *self.ADDED_FIELDS):
             value = getattr(self, name)
             _require(math.isfinite(value) and 0 <= value < 1, f"{p}.{name}", value,
                      "a relative spread 0 <= spread < 1")
@@ -233,8 +256,10 @@ class ToleranceSpace:
 
     @property
     def any(self) -> bool:
-        """Whether any tolerance is non-zero."""
-        return any(getattr(self, n) for n in (*self.RELATIVE_FIELDS, *self.ABSOLUTE_FIELDS))
+        """Whether any tolerance is non-zero (a named grade's are)."""
+        return self.grade != CUSTOM or any(
+            getattr(self, n) for n in (*self.RELATIVE_FIELDS, *self.ABSOLUTE_FIELDS,
+                                       *self.ADDED_FIELDS))
 
 
 @dataclass
@@ -373,9 +398,35 @@ ADDED_AT_THEIR_OLD_VALUE = {("effects", "fault_streams"): "list_position",
                             ("effects", "ball_spin_slip"): False,
                             ("effects", "start_phases"): False,
                             ("gearbox", "bearing_clearances"): [],
-                            ("gearbox", "bearing_contact_stiffnesses"): []}
+                            ("gearbox", "bearing_contact_stiffnesses"): [],
+                            ("dataset", "tolerances", "grade"): CUSTOM,
+                            **{("dataset", "tolerances", name): 0.0
+                               for name in ToleranceSpace.ADDED_FIELDS}}
 """Config fields added after files were written, with the value that gives those files'
-records: at that value they leave a config's fingerprint as it was."""
+records: at that value they leave a config's fingerprint as it was. A key is the field's
+path in the resolved config (its section, any nested mappings, its name)."""
+
+
+def without_added_fields(resolved: dict) -> dict:
+    """``resolved`` less every field of :data:`ADDED_AT_THEIR_OLD_VALUE` that holds its old
+    value (or is absent): the config as a file made before those fields stored it. The
+    mappings on a field's path are copied, ``resolved`` is left as it is."""
+    def drop(values, path, before):
+        if not isinstance(values, dict):
+            return values
+        head, *rest = path
+        if not rest:
+            if head in values and values[head] == before:
+                return {k: v for k, v in values.items() if k != head}
+            return values
+        if head not in values:
+            return values
+        inner = drop(values[head], rest, before)
+        return values if inner is values[head] else {**values, head: inner}
+
+    for path, before in ADDED_AT_THEIR_OLD_VALUE.items():
+        resolved = drop(resolved, path, before)
+    return resolved
 
 
 def fingerprint_of(resolved: dict, ignore: tuple[str, ...] = ()) -> str:
@@ -392,10 +443,7 @@ def fingerprint_of(resolved: dict, ignore: tuple[str, ...] = ()) -> str:
                           if k not in ("output", "overwrite", "name", "reuse", *ignore)}
     # A field added later, at the value that gives the records made before it, hashes as
     # its absence: a file made before the field existed keeps its fingerprint.
-    for (group, name), before in ADDED_AT_THEIR_OLD_VALUE.items():
-        values = content.get(group)
-        if isinstance(values, dict) and values.get(name, before) == before:
-            content[group] = {k: v for k, v in values.items() if k != name}
+    content = without_added_fields(content)
     return hashlib.sha256(json.dumps(content, sort_keys=True, default=str)
                           .encode()).hexdigest()[:16]
 

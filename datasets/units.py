@@ -24,8 +24,25 @@ parameter's draw alone:
    planet, the ring), then as many phases ``U(0, 360)`` deg; each is added as a vector
    to the nominal eccentricity.
 
+Schema 2.0's units draw these three and no more. The draws added since come after them,
+so that a config whose added spreads are 0 (and whose grade is ``custom``) draws schema
+2.0's units bit for bit:
+
+4. one ``U(-1, 1)`` per parameter of :data:`RELATIVE_ADDED`, in its order, applied as in 1;
+5. ``n_planets`` ``U(-1, 1)``, one per planet bearing's own clearance
+   (``gearbox.bearing_clearances``): the unit's ``bearing.clearance`` times
+   ``1 + planet_clearance * U``, or, under a grade's clearance group [c_min, c_max],
+   ``c_min + (c_max - c_min) (1 + U) / 2`` (uniform over the group);
+6. ``n_planets`` ``U(-1, 1)``, one per planet bearing's own Hertzian K
+   (``gearbox.bearing_contact_stiffnesses``): the unit's ``bearing.contact_stiffness``
+   times ``1 + planet_contact_stiffness * U``.
+
+A named ``dataset.tolerances.grade`` (:mod:`datasets.tolerance_grades`) changes what the
+draws are scaled by, not what is drawn: it gives the pin errors' and eccentricities'
+magnitudes and the clearance, in place of those fields.
+
 A parameter whose tolerance is 0 keeps its nominal value exactly (an empty list of
-pin errors or planet eccentricities stays empty).
+pin errors, planet eccentricities or per-planet bearing values stays empty).
 """
 
 from __future__ import annotations
@@ -40,6 +57,7 @@ import numpy as np
 import sim
 
 from .encoder_config import encoder_of
+from .tolerance_grades import grade_values
 
 UNIT_SALT = 0x756E_6974
 """Second word of the units' root seed (``b"unit"``)."""
@@ -65,12 +83,20 @@ RELATIVE = {
     "inertia": (("gearbox", "inertia_sun"), ("gearbox", "inertia_planet"),
                 ("gearbox", "inertia_ring"), ("gearbox", "inertia_carrier")),
 }
-"""Each relative tolerance of :class:`datasets.schema.ToleranceSpace` and the parameters
-(section, field) it spreads, each drawn independently. The model has one value of each
-for the whole gearbox (every planet and every planet bearing share it). Not varied: the
-geometry (teeth, module, diameters, balls), the rig's motor, coupling, load and speed
-control, the pin and fit stiffnesses, the race damping and the resonator's mass and
-frequency."""
+"""Each relative tolerance of :class:`datasets.schema.ToleranceSpace` of schema 2.0 and the
+parameters (section, field) it spreads, each drawn independently. The model has one value
+of each for the whole gearbox (every planet and every planet bearing share it, unless
+``planet_clearance``, ``planet_contact_stiffness`` or a grade's clearance group give each
+planet bearing its own). Not varied: the geometry (teeth, module, diameters, balls), the
+rig's motor and load inertias, the speed loop's damping, the pin and fit stiffnesses,
+the race damping and the resonator's mass and frequency."""
+
+RELATIVE_ADDED = {
+    "shaft_stiffness": (("gearbox", "coupling_stiffness"), ("gearbox", "output_shaft_stiffness")),
+    "speed_loop": (("gearbox", "speed_control_bandwidth"),),
+}
+"""The relative tolerances added after schema 2.0 and the parameters they spread: drawn
+after every draw of schema 2.0 (step 4 of the module's order)."""
 
 
 def unit_generator(seed: int, unit: int) -> np.random.Generator:
@@ -95,11 +121,31 @@ def _add_eccentricity(nominal: float, phase_deg: float, magnitude: float, angle_
     return float(abs(z)), float(math.degrees(np.angle(z)) % 360.0)
 
 
+def _graded(tolerances, gearbox: sim.Gearbox):
+    """The tolerances a unit is drawn with and the planets' clearance range [m] (None:
+    relative): a named grade's values in place of the fields it replaces."""
+    values = grade_values(tolerances.grade, gearbox)
+    if values is None:
+        return tolerances, None
+    graded = replace(tolerances, pin_error_radial=values.pin_error,
+                     pin_error_tangential=values.pin_error,
+                     eccentricity_sun=values.eccentricity_sun,
+                     eccentricity_planet=values.eccentricity_planet,
+                     eccentricity_ring=values.eccentricity_ring,
+                     clearance=values.clearance_spread,
+                     planet_clearance=0.0 if values.clearance_range else
+                     tolerances.planet_clearance)
+    return graded, values.clearance_range
+
+
 def _perturb(gearbox: sim.Gearbox, bearing: sim.Bearing, tolerances, relative, pins,
-             eccentricities) -> tuple[sim.Gearbox, sim.Bearing]:
+             eccentricities, added, planet_clearances, planet_stiffnesses
+             ) -> tuple[sim.Gearbox, sim.Bearing]:
     """Gearbox and bearing with draws applied: ``relative`` one U(-1, 1) per RELATIVE
     parameter; ``pins`` (2, n_planets) U(-1, 1); ``eccentricities`` (n_planets + 2, 2)
-    of (U(0, 1), phase [deg])."""
+    of (U(0, 1), phase [deg]); ``added`` one U(-1, 1) per RELATIVE_ADDED parameter;
+    ``planet_clearances`` and ``planet_stiffnesses`` n_planets U(-1, 1) each."""
+    tolerances, clearance_range = _graded(tolerances, gearbox)
     changes = {"gearbox": {}, "bearing": {}}
     u = iter(relative)
     nominal = {"gearbox": gearbox, "bearing": bearing}
@@ -140,11 +186,35 @@ def _perturb(gearbox: sim.Gearbox, bearing: sim.Bearing, tolerances, relative, p
          changes["gearbox"]["eccentricity_ring_phase_deg"]) = _add_eccentricity(
             gearbox.eccentricity_ring, gearbox.eccentricity_ring_phase_deg, value * magnitude,
             angle)
+    # Schema 2.0's draws end here; what follows was added after it (steps 4 to 6).
+    u = iter(added)
+    for group, parameters in RELATIVE_ADDED.items():
+        spread = getattr(tolerances, group)
+        for section, name in parameters:
+            draw = next(u)
+            if spread:
+                changes[section][name] = getattr(nominal[section], name) * (1.0 + spread * draw)
+    unit_bearing = {k: changes["bearing"].get(k, getattr(bearing, k))
+                    for k in ("clearance", "contact_stiffness")}
+    if clearance_range is not None:
+        low, high = clearance_range
+        changes["gearbox"]["bearing_clearances"] = tuple(  # within [low, high] exactly
+            float(min(low + (high - low) * 0.5 * (1.0 + d), high)) for d in planet_clearances)
+    elif tolerances.planet_clearance:
+        base = gearbox.bearing_clearances or (unit_bearing["clearance"],) * n
+        changes["gearbox"]["bearing_clearances"] = tuple(
+            float(b * (1.0 + tolerances.planet_clearance * d))
+            for b, d in zip(base, planet_clearances, strict=True))
+    if tolerances.planet_contact_stiffness:
+        base = gearbox.bearing_contact_stiffnesses or (unit_bearing["contact_stiffness"],) * n
+        changes["gearbox"]["bearing_contact_stiffnesses"] = tuple(
+            float(b * (1.0 + tolerances.planet_contact_stiffness * d))
+            for b, d in zip(base, planet_stiffnesses, strict=True))
     return replace(gearbox, **changes["gearbox"]), replace(bearing, **changes["bearing"])
 
 
-def _n_relative() -> int:
-    return sum(len(p) for p in RELATIVE.values())
+def _n_relative(groups=RELATIVE) -> int:
+    return sum(len(p) for p in groups.values())
 
 
 def unit_parameters(config, unit: int) -> tuple[sim.Gearbox, sim.Bearing]:
@@ -171,8 +241,12 @@ def unit_parameters(config, unit: int) -> tuple[sim.Gearbox, sim.Bearing]:
     pins = rng.uniform(-1.0, 1.0, (2, n))
     eccentricities = np.column_stack([rng.uniform(0.0, 1.0, n + 2),
                                       rng.uniform(0.0, 360.0, n + 2)])
+    # Schema 2.0's draws end here: every later draw comes after them (the module's order).
+    added = rng.uniform(-1.0, 1.0, _n_relative(RELATIVE_ADDED))
+    planet_clearances = rng.uniform(-1.0, 1.0, n)
+    planet_stiffnesses = rng.uniform(-1.0, 1.0, n)
     return _perturb(base.gearbox, base.bearing, config.dataset.tolerances, relative, pins,
-                    eccentricities)
+                    eccentricities, added, planet_clearances, planet_stiffnesses)
 
 
 def extreme_units(config, gearbox: sim.Gearbox, bearing: sim.Bearing):
@@ -189,7 +263,10 @@ def extreme_units(config, gearbox: sim.Gearbox, bearing: sim.Bearing):
         relative = np.full(_n_relative(), sign)
         pins = np.full((2, n), sign)
         ecc = np.column_stack([np.ones(n + 2), np.zeros(n + 2)])
-        yield (*_perturb(gearbox, bearing, tol, relative, pins, ecc), name)
+        added = np.full(_n_relative(RELATIVE_ADDED), sign)
+        planets = np.full(n, sign)
+        yield (*_perturb(gearbox, bearing, tol, relative, pins, ecc, added, planets, planets),
+               name)
 
 
 def unit_family(resolved: dict) -> str:
@@ -198,8 +275,12 @@ def unit_family(resolved: dict) -> str:
     Two files of equal family hold the same unit u (the same gearbox), whatever else
     differs (records, length, effects): the hash of the nominal gearbox and bearing, the
     dataset seed, ``units`` and ``tolerances``. Splits by unit keep such units whole
-    across files.
+    across files. A field added to the config since schema 2.0, at the value that gives
+    schema 2.0's units (``datasets.schema.ADDED_AT_THEIR_OLD_VALUE``), leaves it as it was.
     """
+    from .schema import without_added_fields  # schema imports this module
+
+    resolved = without_added_fields(resolved)
     ds = resolved.get("dataset") or {}
     bearing = {k: v for k, v in (resolved.get("bearing") or {}).items() if k != "name"}
     content = {"gearbox": resolved.get("gearbox"), "bearing": bearing,
