@@ -163,6 +163,17 @@ class ModelEffects:
         (:func:`sim.effects.fault_ball_terms`).
     ball_terms : bool
         Whether any ball's terms differ from the ideal bearing's.
+    planet_bearings : ndarray
+        ``(n_planets, 3)``: each planet bearing's stiffness K [N/m^1.5], radial gap c
+        [m] and its cage's start angle [rad] (:func:`sim.effects.start_angles`).
+    own_bearings : bool
+        Whether the planet bearings differ from the bearing's K and c, or their cages
+        start apart: the kernel then reads ``planet_bearings``.
+    shaft_angle : int
+        The coordinate whose angle the kinematics follow (``carrier.theta``), or -1:
+        nominal time (:attr:`sim.Effects.shaft_kinematics`).
+    spin_slip : bool
+        The balls' spin slips with their cage (:attr:`sim.Effects.ball_spin_slip`).
     """
 
     drive: fx.DriveTable
@@ -174,6 +185,10 @@ class ModelEffects:
     fault_start: np.ndarray
     fault_ball: np.ndarray
     ball_terms: bool
+    planet_bearings: np.ndarray
+    own_bearings: bool
+    shaft_angle: int
+    spin_slip: bool
 
 
 @dataclass(frozen=True)
@@ -424,7 +439,11 @@ def build_model(case: Case, bearing_model: str = "nonlinear") -> Model:
     if np.any(pin_preload):
         force += pin_preload
 
+    start = fx.start_angles(case)
     phase_sun, phase_ring = mesh_phases(gb)
+    mesh_phase = np.array(phase_sun + phase_ring)
+    if case.effects.start_phases:
+        mesh_phase = mesh_phase + start.mesh
     eps_sun, eps_ring = contact_ratios(gb)
     harmonics = gb.mesh_harmonics if gb.time_varying_mesh else 0
     fourier = np.zeros((2, max(harmonics, 1), 2))
@@ -436,15 +455,15 @@ def build_model(case: Case, bearing_model: str = "nonlinear") -> Model:
     ball_params = np.array([br.n_balls, br.contact_stiffness, br.clearance,
                             speeds.cage_relative, load_angle, speeds.planet_relative,
                             speeds.ball_spin])
-    faults = pack_faults(case) if nonlinear else pack_faults(None)
+    faults = fx.with_start_places(case, pack_faults(case)) if nonlinear else pack_faults(None)
     mesh_rows = meshes.dense_rows(n)
     effects = _model_effects(case, n, masses, per_planet, nonlinear, faults, mesh_rows,
-                             speeds, (k_i, k_p))
+                             speeds, (k_i, k_p), start)
     return Model(
         case=case, n_dof=n, masses=masses, linear=linear, frame_stiffness=frame_k,
         coriolis=coriolis, force=force,
         mesh_rows=mesh_rows, mesh_stiffness=np.array(meshes.k),
-        mesh_damping=np.array(meshes.c), mesh_phase=np.array(phase_sun + phase_ring),
+        mesh_damping=np.array(meshes.c), mesh_phase=mesh_phase,
         mesh_fourier=fourier, mesh_rate=speeds.mesh, carrier_speed=omega,
         sun_speed=speeds.sun, bearing_model=bearing_model, bearing_index=bearing_index,
         ball_params=ball_params, faults=faults, names=tuple(names), speed_gains=(k_i, k_p),
@@ -452,7 +471,7 @@ def build_model(case: Case, bearing_model: str = "nonlinear") -> Model:
 
 
 def _model_effects(case, n, masses, per_planet, nonlinear, faults, mesh_rows, speeds,
-                   speed_gains) -> ModelEffects:
+                   speed_gains, start) -> ModelEffects:
     """The arrays of the schema-2 effects of a case (:mod:`sim.effects`)."""
     gb, br = case.gearbox, case.bearing
     n_p = gb.n_planets
@@ -473,17 +492,29 @@ def _model_effects(case, n, masses, per_planet, nonlinear, faults, mesh_rows, sp
                            for p in range(n_p)]}
     rates = {"sun": speeds.sun - speeds.carrier, "planet": speeds.planet_relative,
              "ring": -speeds.carrier}
-    mesh_rates, mesh_coefficients = fx.mesh_excitation(case, mesh_rows, members, rates)
+    mesh_rates, mesh_coefficients = fx.mesh_excitation(case, mesh_rows, members, rates,
+                                                       start)
     # (The linear bearing model has no balls: its slip rows, if any, are never read.)
     drive = fx.drive_table(case, motor=MOTOR, load=LOAD, speed_gains=speed_gains,
                            cage_speed=speeds.cage_relative, carrier_speed=speeds.carrier,
                            gravity_on=bool(np.any(gravity)), mesh_rates=mesh_rates,
-                           mesh_coefficients=mesh_coefficients)
+                           mesh_coefficients=mesh_coefficients, carrier_start=start.carrier)
     offsets = fx.ball_offsets(case) if nonlinear else np.zeros((n_p, br.n_balls))
+    planet_bearings = np.column_stack([
+        np.array(gb.bearing_contact_stiffnesses or (br.contact_stiffness,) * n_p, float),
+        np.array(gb.bearing_clearances or (br.clearance,) * n_p, float), start.cages])
+    own = nonlinear and bool(np.any(planet_bearings[:, 0] != br.contact_stiffness)
+                             or np.any(planet_bearings[:, 1] != br.clearance)
+                             or np.any(start.cages != 0))
+    effects = case.effects
     return ModelEffects(drive=drive, gravity=gravity, mesh_rates=mesh_rates,
                         mesh_coefficients=mesh_coefficients,
                         contact_loss=case.effects.mesh_contact_loss,
                         ball_offsets=offsets,
                         **dict(zip(("fault_start", "fault_ball"),
                                    fx.fault_ball_terms(case, faults, offsets), strict=True)),
-                        ball_terms=nonlinear and fx.needs_ball_terms(case))
+                        ball_terms=nonlinear and fx.needs_ball_terms(case),
+                        planet_bearings=planet_bearings, own_bearings=own,
+                        shaft_angle=CAR_T if effects.shaft_kinematics else -1,
+                        spin_slip=nonlinear and effects.ball_spin_slip
+                        and effects.slip_rms > 0)

@@ -40,6 +40,9 @@ from .rhs import (
     FLAG_BALL_TERMS,
     FLAG_CONTACT_LOSS,
     FLAG_DRIVE,
+    FLAG_OWN_BEARINGS,
+    FLAG_SHAFT_ANGLE,
+    FLAG_SPIN_SLIP,
     TWO_PI,
     fault_deflections,
     fault_deflections_per_ball,
@@ -169,7 +172,8 @@ def stack(runs) -> tuple:
              lanes([a[24] for a in single]), first[25], first[26], gravity_dof, gravity,
              first[29], np.ascontiguousarray(np.concatenate([a[30] for a in single])),
              lanes([a[31] for a in single]), lanes([a[32] for a in single]),
-             lanes([a[33] for a in single]), lanes([a[34] for a in single])))
+             lanes([a[33] for a in single]), lanes([a[34] for a in single]),
+             lanes([a[35] for a in single]), np.array([a[36] for a in single])))
 
 
 @numba.njit(cache=True, inline="always")
@@ -178,7 +182,14 @@ def _row(drive, row, i, frac, b):
     return drive[row, i, b] + frac * (drive[row, i + 1, b] - drive[row, i, b])
 
 
-SCRATCH_ROWS = 22
+@numba.njit(cache=True, inline="always")
+def _row_at(drive, row, at, frac, b):
+    """:func:`_row` at record b's own sample ``at[b]`` (a float holding an integer)."""
+    i = int(at[b])
+    return drive[row, i, b] + frac[b] * (drive[row, i + 1, b] - drive[row, i, b])
+
+
+SCRATCH_ROWS = 26
 """Rows of :func:`batch_accelerations`' per-record scratch (one vector each)."""
 
 
@@ -199,23 +210,33 @@ def batch_accelerations(t, Q, V, A, WT, X, force, masses, k_ptr, k_idx, k_val, c
     """
     (flags, drive, drive_rate, force_row, force_dof, force_gain, slip_row, gravity_row,
      gravity_dof, gravity, mesh_row, ball_offsets, first_cos, first_sin, step_cos,
-     step_sin) = fx
+     step_sin, bearings, inv_speed) = fx
     n, B = Q.shape
     has_drive = flags[FLAG_DRIVE] != 0
     contact_loss = flags[FLAG_CONTACT_LOSS] != 0
     ball_terms = flags[FLAG_BALL_TERMS] != 0
+    shaft = flags[FLAG_SHAFT_ANGLE]
+    spin_slip = flags[FLAG_SPIN_SLIP] != 0
+    own_bearings = flags[FLAG_OWN_BEARINGS] != 0
     cb, sb, c0, s0, cage = X[0], X[1], X[2], X[3], X[4]
     d, dd, c1, s1, ch, sh, rel, fm = X[5], X[6], X[7], X[8], X[9], X[10], X[11], X[12]
     cc, ss_, dz, de, fz, fe = X[13], X[14], X[15], X[16], X[17], X[18]
+    tk, ki, kfrac, ts = X[22], X[23], X[24], X[25]
     di, dfrac = 0, 0.0
     if has_drive:
         x = t * drive_rate
         di = min(max(int(math.floor(x)), 0), drive.shape[1] - 2)
         dfrac = min(max(x - di, 0.0), 1.0)
+    for b in range(B):  # each record's kinematic time (sim.rhs.accelerations)
+        tk[b] = t + Q[shaft, b] * inv_speed[b] if shaft >= 0 else t
+        if has_drive and shaft >= 0:  # the rows of angles, read at tk
+            x = tk[b] * drive_rate
+            k = min(max(int(math.floor(x)), 0), drive.shape[1] - 2)
+            ki[b], kfrac[b] = k, min(max(x - k, 0.0), 1.0)
     for b in range(B):  # each record's own angles: the mesh cycle, the cage
-        base = TWO_PI * m_rate[b] * t
+        base = TWO_PI * m_rate[b] * tk[b]
         cb[b], sb[b] = math.cos(base), math.sin(base)
-        cage[b] = b_params[4, b] + b_params[3, b] * t
+        cage[b] = b_params[4, b] + b_params[3, b] * tk[b]
         c0[b], s0[b] = math.cos(cage[b]), math.sin(cage[b])
     for i in range(n):
         for b in range(B):
@@ -236,8 +257,12 @@ def batch_accelerations(t, Q, V, A, WT, X, force, masses, k_ptr, k_idx, k_val, c
         if gravity_row >= 0:
             cg, sg = X[19], X[20]
             for b in range(B):
-                cg[b] = _row(drive, gravity_row, di, dfrac, b)
-                sg[b] = _row(drive, gravity_row + 1, di, dfrac, b)
+                if shaft >= 0:
+                    cg[b] = _row_at(drive, gravity_row, ki, kfrac, b)
+                    sg[b] = _row_at(drive, gravity_row + 1, ki, kfrac, b)
+                else:
+                    cg[b] = _row(drive, gravity_row, di, dfrac, b)
+                    sg[b] = _row(drive, gravity_row + 1, di, dfrac, b)
             for k in range(gravity_dof.shape[0]):
                 i = gravity_dof[k]
                 for b in range(B):
@@ -253,7 +278,11 @@ def batch_accelerations(t, Q, V, A, WT, X, force, masses, k_ptr, k_idx, k_val, c
             for b in range(B):
                 d[b] += m_coef[m, k, b] * Q[j, b]
                 dd[b] += m_coef[m, k, b] * V[j, b]
-        if has_drive and mesh_row[m] >= 0:
+        if has_drive and mesh_row[m] >= 0 and shaft >= 0:
+            for b in range(B):
+                d[b] += _row_at(drive, mesh_row[m], ki, kfrac, b)
+                dd[b] += _row_at(drive, mesh_row[m] + 1, ki, kfrac, b)
+        elif has_drive and mesh_row[m] >= 0:
             for b in range(B):
                 d[b] += _row(drive, mesh_row[m], di, dfrac, b)
                 dd[b] += _row(drive, mesh_row[m] + 1, di, dfrac, b)
@@ -283,15 +312,26 @@ def batch_accelerations(t, Q, V, A, WT, X, force, masses, k_ptr, k_idx, k_val, c
         cp = X[21]
         for p in range(b_index.shape[0]):
             iz, ie, oz, oe = b_index[p, 0], b_index[p, 1], b_index[p, 2], b_index[p, 3]
-            for b in range(B):  # the cage's place, turned by its slip
+            for b in range(B):  # the cage's place: its own start, turned by its slip
                 cp[b] = cage[b]
                 cc[b], ss_[b] = c0[b], s0[b]
+                ts[b] = tk[b]
+            if own_bearings:
+                for b in range(B):
+                    cp[b] += bearings[p, 2, b]
+                    c, s = cc[b], ss_[b]
+                    cc[b] = c * bearings[p, 3, b] - s * bearings[p, 4, b]
+                    ss_[b] = s * bearings[p, 3, b] + c * bearings[p, 4, b]
             if has_drive and slip_row[p] >= 0:
                 r = slip_row[p]
                 for b in range(B):
-                    cp[b] += _row(drive, r, di, dfrac, b)
+                    xi = _row(drive, r, di, dfrac, b)
+                    if spin_slip:
+                        ts[b] = tk[b] + xi / b_params[3, b]
+                    cp[b] += xi
                     cx, sx = _row(drive, r + 1, di, dfrac, b), _row(drive, r + 2, di, dfrac, b)
-                    cc[b], ss_[b] = c0[b] * cx - s0[b] * sx, s0[b] * cx + c0[b] * sx
+                    c, s = cc[b], ss_[b]
+                    cc[b], ss_[b] = c * cx - s * sx, s * cx + c * sx
             for j in range(n_balls):
                 for b in range(B):
                     WT[j, b] = 0.0
@@ -299,12 +339,12 @@ def batch_accelerations(t, Q, V, A, WT, X, force, masses, k_ptr, k_idx, k_val, c
                 if not on_planet[p, b]:
                     continue
                 if not ball_terms:
-                    fault_deflections(faults, b, p, cp[b], step, t, b_params[5, b],
-                                      b_params[6, b], Wb)
+                    fault_deflections(faults, b, p, cp[b], step, tk[b], b_params[5, b],
+                                      b_params[6, b], ts[b], Wb)
                 else:
                     fault_deflections_per_ball(faults, fault_start, fault_ball, b, p,
-                                               ball_offsets, cp[b], step, t,
-                                               b_params[5, b], b_params[6, b], Wb)
+                                               ball_offsets, cp[b], step, tk[b],
+                                               b_params[5, b], b_params[6, b], ts[b], Wb)
             if ball_terms:
                 for b in range(B):
                     c, s = cc[b], ss_[b]
@@ -324,10 +364,10 @@ def batch_accelerations(t, Q, V, A, WT, X, force, masses, k_ptr, k_idx, k_val, c
                     else:
                         cc[b] = cj * cs - sj * ss
                         ss_[b] = sj * cs + cj * ss
-                    delta = dz[b] * cj + de[b] * sj - b_params[2, b] + WT[j, b]
+                    delta = dz[b] * cj + de[b] * sj - bearings[p, 1, b] + WT[j, b]
                     # In compression only: a ball out of contact adds 0 (exactly).
                     positive = delta if delta > 0.0 else 0.0
-                    load = b_params[1, b] * positive * math.sqrt(positive)
+                    load = bearings[p, 0, b] * positive * math.sqrt(positive)
                     fz[b] += load * cj
                     fe[b] += load * sj
             for b in range(B):

@@ -43,8 +43,10 @@ GRAVITY = 9.80665
 STEEL_DENSITY = 7850.0
 """[kg/m^3], for the balls' weight."""
 STREAMS = {"slip": 0, "ball_spacing": 1, "ball_phase": 2, "ball_amplitude": 3, "load": 4,
-           "speed": 5}
+           "speed": 5, "start": 6}
 """Spawn key of each random effect's stream."""
+START_KEYS = {"carrier": 0, "mesh": 1, "cage": 2, "fault": 3, "gear": 4}
+"""Second spawn key of each start angle's stream (:func:`start_angles`)."""
 
 
 def stream(seed: int, effect: str, *more: int) -> np.random.Generator:
@@ -118,7 +120,7 @@ class DriveTable:
 
 def drive_table(case, *, motor: int, load: int, speed_gains, cage_speed: float,
                 carrier_speed: float, gravity_on: bool, mesh_rates: np.ndarray,
-                mesh_coefficients: np.ndarray) -> DriveTable:
+                mesh_coefficients: np.ndarray, carrier_start: float = 0.0) -> DriveTable:
     """The drive table of a case: the rows its effects ask for, none when all are off.
 
     Parameters
@@ -135,6 +137,8 @@ def drive_table(case, *, motor: int, load: int, speed_gains, cage_speed: float,
         Whether the weights act (their rows cos and sin of the carrier's angle).
     mesh_rates, mesh_coefficients : ndarray
         The eccentricities' excitation (:func:`mesh_excitation`).
+    carrier_start : float
+        The carrier's angle at t = 0 [rad] (:func:`start_angles`).
     """
     fx, sig = case.effects, case.signal
     n_planets = case.gearbox.n_planets
@@ -173,7 +177,8 @@ def drive_table(case, *, motor: int, load: int, speed_gains, cage_speed: float,
     gravity = -1
     if gravity_on:
         gravity = len(rows)
-        rows += [np.cos(carrier_speed * t), np.sin(carrier_speed * t)]
+        angle = carrier_speed * t + carrier_start if carrier_start else carrier_speed * t
+        rows += [np.cos(angle), np.sin(angle)]
     mesh = np.full(mesh_coefficients.shape[0], -1, dtype=np.int64)
     if mesh_rates.size:
         phase = np.outer(mesh_rates, t)
@@ -186,6 +191,70 @@ def drive_table(case, *, motor: int, load: int, speed_gains, cage_speed: float,
     return DriveTable(values=values, rate=fs,
                       forces=np.array(forces, dtype=float).reshape(len(forces), 3),
                       slip=slip, gravity=gravity, mesh=mesh)
+
+
+@dataclass(frozen=True)
+class StartAngles:
+    """Where a record's turning parts stand at t = 0 (:attr:`sim.Effects.start_phases`).
+
+    Attributes
+    ----------
+    carrier : float
+        The carrier's angle against the ground [rad] (gravity's direction, the held
+        ring's eccentricity).
+    mesh : float
+        The mesh cycle's phase [cycles], added to every mesh's (the meshes keep their
+        phases relative to each other, which the geometry sets).
+    cages : ndarray
+        ``(n_planets,)`` each cage's angle [rad] from ball 0 at the load-zone centre.
+    sun, planets : float, ndarray
+        The sun's and each planet's turn [rad] relative to the carrier, which carries
+        its eccentricity round.
+    """
+
+    carrier: float
+    mesh: float
+    cages: np.ndarray
+    sun: float
+    planets: np.ndarray
+
+
+def start_angles(case) -> StartAngles:
+    """The record's start angles, uniform, each from its own stream; zeros when off."""
+    fx, n_p = case.effects, case.gearbox.n_planets
+    if not fx.start_phases:
+        return StartAngles(0.0, 0.0, np.zeros(n_p), 0.0, np.zeros(n_p))
+
+    def angle(*key):
+        return float(stream(fx.seed, "start", *key).uniform(0.0, 2 * math.pi))
+
+    k = START_KEYS
+    return StartAngles(carrier=angle(k["carrier"]),
+                       mesh=float(stream(fx.seed, "start", k["mesh"]).uniform(0.0, 1.0)),
+                       cages=np.array([angle(k["cage"], p) for p in range(n_p)]),
+                       sun=angle(k["gear"], 0),
+                       planets=np.array([angle(k["gear"], 1, p) for p in range(n_p)]))
+
+
+FREE_PLACES = (0, 1, 2, 4, 5)
+"""Fault kinds (:data:`sim.FAULT_KINDS` codes) whose place on its part is free: the race
+and ball waviness (their phase), an outer-race and a ball spall. An inner-race spall's
+place is measured from the load zone, which the carrier fixes."""
+
+
+def with_start_places(case, faults: np.ndarray) -> np.ndarray:
+    """The packed faults with each free place (:data:`FREE_PLACES`) turned by a uniform
+    angle of the fault's own (keyed on its identity, :func:`fault_keys`), in column 4:
+    a spall's centre, a waviness's phase [rad]. Unchanged when start phases are off."""
+    fx = case.effects
+    if not fx.start_phases or faults.shape[0] == 0:
+        return faults
+    out = faults.copy()
+    for f, key in enumerate(fault_keys(faults, "identity")):
+        if int(faults[f, 0]) in FREE_PLACES:
+            out[f, 4] += stream(fx.seed, "start", START_KEYS["fault"], *key).uniform(
+                0.0, 2 * math.pi)
+    return out
 
 
 def ball_offsets(case) -> np.ndarray:
@@ -322,7 +391,8 @@ def gravity_forces(case, masses: np.ndarray, translations, planet_axes) -> np.nd
     return out
 
 
-def mesh_excitation(case, mesh_rows: np.ndarray, members: dict, rates: dict) -> tuple:
+def mesh_excitation(case, mesh_rows: np.ndarray, members: dict, rates: dict,
+                    start: StartAngles | None = None) -> tuple:
     """The eccentricities' displacement excitation of each mesh.
 
     An eccentric gear's pitch circle is offset by e from its axis, in a direction that
@@ -342,6 +412,9 @@ def mesh_excitation(case, mesh_rows: np.ndarray, members: dict, rates: dict) -> 
     rates : dict
         ``"sun"``, ``"planet"``, ``"ring"``: rotation rates relative to the carrier
         [rad/s].
+    start : StartAngles, optional
+        Where the gears stand at t = 0: each eccentricity's phase is turned by its gear's
+        angle relative to the carrier (the held ring's by minus the carrier's).
 
     Returns
     -------
@@ -351,18 +424,22 @@ def mesh_excitation(case, mesh_rows: np.ndarray, members: dict, rates: dict) -> 
         ``(n_meshes, n_sources, 2)``: a and b [m] of each mesh and source.
     """
     gb = case.gearbox
+    turned = start is not None and case.effects.start_phases
     sources = []  # (rate, x index, y index, e, phase)
     if gb.eccentricity_sun > 0:
+        phase = math.radians(gb.eccentricity_sun_phase_deg)
         sources.append((rates["sun"], *members["sun"], gb.eccentricity_sun,
-                        math.radians(gb.eccentricity_sun_phase_deg)))
+                        phase + start.sun if turned else phase))
     for p, e in enumerate(gb.eccentricity_planets):
         if e > 0:
             phases = gb.eccentricity_planet_phases_deg
+            phase = math.radians(phases[p] if phases else 0.0)
             sources.append((rates["planet"], *members["planets"][p], e,
-                            math.radians(phases[p] if phases else 0.0)))
+                            phase + start.planets[p] if turned else phase))
     if gb.eccentricity_ring > 0:
+        phase = math.radians(gb.eccentricity_ring_phase_deg)
         sources.append((rates["ring"], *members["ring"], gb.eccentricity_ring,
-                        math.radians(gb.eccentricity_ring_phase_deg)))
+                        phase - start.carrier if turned else phase))
     coefficients = np.zeros((mesh_rows.shape[0], len(sources), 2))
     for k, (_, ix, iy, e, phi0) in enumerate(sources):
         gx, gy = mesh_rows[:, ix], mesh_rows[:, iy]

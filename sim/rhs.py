@@ -77,8 +77,10 @@ def without_faults(args: tuple) -> tuple:
     return args[:FAULTS_ARG] + (args[FAULTS_ARG][:, :0],) + args[FAULTS_ARG + 1:]
 
 
-FLAG_DRIVE, FLAG_CONTACT_LOSS, FLAG_BALL_TERMS = range(3)
-"""Indices of the effect switches in the ``flags`` array :func:`effect_arrays` gives."""
+FLAG_DRIVE, FLAG_CONTACT_LOSS, FLAG_BALL_TERMS, FLAG_SHAFT_ANGLE, FLAG_SPIN_SLIP, \
+    FLAG_OWN_BEARINGS = range(6)
+"""Indices of the effect switches in the ``flags`` array :func:`effect_arrays` gives
+(``flags[FLAG_SHAFT_ANGLE]`` holds the coordinate the kinematics follow, or -1)."""
 EFFECTS_ARG = 19
 """Position of the effects' tuple (or None) in :func:`rhs_arrays`' tuple."""
 
@@ -101,7 +103,8 @@ def statics_arrays(args: tuple) -> tuple:
 def effects_on(model) -> bool:
     """Whether any schema-2 effect reaches the kernel (else the ideal kernel runs)."""
     fx = model.effects
-    return not fx.drive.empty or bool(fx.contact_loss) or bool(fx.ball_terms)
+    return (not fx.drive.empty or bool(fx.contact_loss) or bool(fx.ball_terms)
+            or fx.shaft_angle >= 0 or bool(fx.spin_slip) or bool(fx.own_bearings))
 
 
 def flat_arrays(args: tuple, model) -> tuple:
@@ -119,14 +122,21 @@ def effect_arrays(model) -> tuple:
     its values and rate, the (coordinate, gain) of each row that pushes one coordinate,
     each bearing's slip rows, the gravity rows with the weights' two force vectors, each
     mesh's excitation rows); each ball's offset [rad] and its (cos, sin) per bearing;
-    and each fault's per-ball terms.
+    each planet bearing's (K, c, cage start angle, its cos and sin); the inverse of the
+    carrier's nominal speed [s/rad], which turns its angle into the kinematic time; and
+    each fault's per-ball terms.
     """
     fx = model.effects
     drive = fx.drive
-    flags = np.zeros(3, dtype=np.int64)
+    flags = np.zeros(6, dtype=np.int64)
     flags[FLAG_DRIVE] = not drive.empty
     flags[FLAG_CONTACT_LOSS] = fx.contact_loss
     flags[FLAG_BALL_TERMS] = fx.ball_terms
+    flags[FLAG_SHAFT_ANGLE] = fx.shaft_angle
+    flags[FLAG_SPIN_SLIP] = fx.spin_slip
+    flags[FLAG_OWN_BEARINGS] = fx.own_bearings
+    own = fx.planet_bearings
+    bearings = np.column_stack([own, np.cos(own[:, 2]), np.sin(own[:, 2])])
     forces = drive.forces
     # The weights push on a few coordinates only (the translations): kept sparse.
     weighted = np.flatnonzero(np.any(fx.gravity != 0, axis=0)).astype(np.int64)
@@ -135,8 +145,8 @@ def effect_arrays(model) -> tuple:
             forces[:, 1].astype(np.int64), forces[:, 2].copy(), drive.slip,
             int(drive.gravity), weighted, np.ascontiguousarray(fx.gravity[:, weighted]),
             drive.mesh, fx.ball_offsets[None], np.cos(fx.ball_offsets[:, 0]),
-            np.sin(fx.ball_offsets[:, 0]), np.cos(steps), np.sin(steps), fx.fault_start[None],
-            fx.fault_ball[None])
+            np.sin(fx.ball_offsets[:, 0]), np.cos(steps), np.sin(steps), bearings,
+            1.0 / model.carrier_speed, fx.fault_start[None], fx.fault_ball[None])
 
 
 @numba.njit(cache=True, inline="always")
@@ -206,10 +216,13 @@ def ball_set_forces(dz, de, c, s, cs, ss, n_balls, stiffness, clearance, w, q_ma
 
 
 @numba.njit(cache=True, inline="always")
-def fault_deflections(faults, b, planet, cage, step, t, planet_speed, ball_spin, w):
+def fault_deflections(faults, b, planet, cage, step, t, planet_speed, ball_spin, t_spin, w):
     """Add record b's faults' deflection terms of every ball of one bearing to ``w[b]`` [m].
 
-    Ball j stands at ``cage + j step`` [rad]. Waviness terms use the
+    Ball j stands at ``cage + j step`` [rad]; the outer race has turned by
+    ``planet_speed t`` and each ball spun by ``ball_spin t_spin`` (``t_spin`` is ``t``
+    unless the spin slips with the cage). A waviness's phase and a spall's centre are
+    the fault's column 4 [rad]. Waviness terms use the
     angle-addition recurrence across the balls (one sine and cosine per
     fault); a spall only reaches the balls nearest to it. ``faults`` is
     ``(records, n_faults, 8)`` and ``w`` ``(records, n_balls)``: the single-record kernel
@@ -223,13 +236,15 @@ def fault_deflections(faults, b, planet, cage, step, t, planet_speed, ball_spin,
         if kind <= 1:  # race waviness, inner fixed in the carrier frame, outer turning
             order = faults[b, f, 2]
             start = order * (cage if kind == 0 else cage - planet_speed * t)
+            if faults[b, f, 4] != 0.0:  # the waviness's own phase (a record's start)
+                start -= faults[b, f, 4]
             c, s = math.cos(start), math.sin(start)
             cr, sr = math.cos(order * step), math.sin(order * step)
             for j in range(n_balls):
                 w[b, j] += faults[b, f, 3] * c
                 c, s = c * cr - s * sr, s * cr + c * sr
         elif kind == 2:  # ball waviness: both contacts of every ball
-            psi = ball_spin * t
+            psi = faults[b, f, 4] + ball_spin * t_spin
             order = faults[b, f, 2]
             dw = faults[b, f, 3] * (math.cos(order * psi) + math.cos(order * (psi + math.pi)))
             for j in range(n_balls):
@@ -244,7 +259,7 @@ def fault_deflections(faults, b, planet, cage, step, t, planet_speed, ball_spin,
                 w[b, j] -= faults[b, f, 6] * spall_profile(_wrap(cage + k * step - centre),
                                                      half_width, faults[b, f, 7])
         else:  # spall on ball 0, meeting the outer then the inner race
-            psi = faults[b, f, 4] + ball_spin * t
+            psi = faults[b, f, 4] + ball_spin * t_spin
             depth = max(spall_profile(_wrap(psi), faults[b, f, 5], faults[b, f, 7]),
                         spall_profile(_wrap(psi - math.pi), faults[b, f, 5], faults[b, f, 7]))
             w[b, 0] -= faults[b, f, 6] * depth
@@ -252,7 +267,7 @@ def fault_deflections(faults, b, planet, cage, step, t, planet_speed, ball_spin,
 
 @numba.njit(cache=True, inline="always")
 def fault_deflections_per_ball(faults, fault_start, fault_ball, b, planet, offsets, cage,
-                               step, t, planet_speed, ball_spin, w):
+                               step, t, planet_speed, ball_spin, t_spin, w):
     """:func:`fault_deflections` for balls off even spacing or with waviness of their own.
 
     Ball j of record b stands at ``cage + j step + offsets[b, planet, j]``; ``fault_start``
@@ -269,6 +284,8 @@ def fault_deflections_per_ball(faults, fault_start, fault_ball, b, planet, offse
         if kind <= 1:  # race waviness at each ball's own angle
             order = faults[b, f, 2]
             start = order * (cage if kind == 0 else cage - planet_speed * t)
+            if faults[b, f, 4] != 0.0:  # the waviness's own phase (a record's start)
+                start -= faults[b, f, 4]
             c0, s0 = math.cos(start), math.sin(start)
             # cos(N (cage + d_0)), then on to each next ball by N (step + d_{j+1} - d_j)
             c = c0 * fault_start[b, f, 0] - s0 * fault_start[b, f, 1]
@@ -282,7 +299,9 @@ def fault_deflections_per_ball(faults, fault_start, fault_ball, b, planet, offse
             if int(order) % 2 == 1:  # odd: the two contacts cancel, as in the ideal path
                 continue
             # Both contacts, psi and psi + pi, of an even order: twice the one term.
-            angle = order * ball_spin * t
+            angle = order * ball_spin * t_spin
+            if faults[b, f, 4] != 0.0:  # the waviness's own phase (a record's start)
+                angle += order * faults[b, f, 4]
             cos_sum, sin_sum = 2.0 * math.cos(angle), 2.0 * math.sin(angle)
             for j in range(n_balls):
                 w[b, j] += faults[b, f, 3] * (cos_sum * fault_ball[b, f, j, 0]
@@ -300,7 +319,7 @@ def fault_deflections_per_ball(faults, fault_start, fault_ball, b, planet, offse
                     _wrap(cage + k * step + offsets[b, planet, j] - centre), half_width,
                     faults[b, f, 7])
         else:  # spall on ball 0, meeting the outer then the inner race
-            psi = faults[b, f, 4] + ball_spin * t
+            psi = faults[b, f, 4] + ball_spin * t_spin
             depth = max(spall_profile(_wrap(psi), faults[b, f, 5], faults[b, f, 7]),
                         spall_profile(_wrap(psi - math.pi), faults[b, f, 5], faults[b, f, 7]))
             w[b, 0] -= faults[b, f, 6] * depth
@@ -319,19 +338,34 @@ def accelerations(t, q, v, a, k_ptr, k_idx, k_val, c_ptr, c_idx, c_val, force, m
     ball load of the step [N] (for diagnostics).
     """
     n = q.shape[0]
-    has_drive = contact_loss = ball_terms = False
+    has_drive = contact_loss = ball_terms = spin_slip = own_bearings = False
+    shaft = -1
     if fx is not None:
         (flags, drive, drive_rate, force_row, force_dof, force_gain, slip_row, gravity_row,
          gravity_dof, gravity, mesh_row, ball_offsets, first_cos, first_sin, step_cos,
-         step_sin, fault_start, fault_ball) = fx
+         step_sin, bearings, inv_speed, fault_start, fault_ball) = fx
         has_drive = flags[FLAG_DRIVE] != 0
         contact_loss = flags[FLAG_CONTACT_LOSS] != 0
         ball_terms = flags[FLAG_BALL_TERMS] != 0
+        shaft = flags[FLAG_SHAFT_ANGLE]
+        spin_slip = flags[FLAG_SPIN_SLIP] != 0
+        own_bearings = flags[FLAG_OWN_BEARINGS] != 0
+    # The kinematic time: the carrier's actual angle over its nominal speed, where the
+    # kinematics follow the shaft; else t.
+    tk = t
+    if fx is not None and shaft >= 0:
+        tk = t + q[shaft] * inv_speed
     di, dfrac = 0, 0.0
+    ki, kfrac = 0, 0.0
     if fx is not None and has_drive:  # where t falls in the drive table, for every row
         x = t * drive_rate
         di = min(max(int(math.floor(x)), 0), drive.shape[1] - 2)
         dfrac = min(max(x - di, 0.0), 1.0)
+        ki, kfrac = di, dfrac  # the rows of angles (gravity, eccentricities): at tk
+        if shaft >= 0:
+            x = tk * drive_rate
+            ki = min(max(int(math.floor(x)), 0), drive.shape[1] - 2)
+            kfrac = min(max(x - ki, 0.0), 1.0)
     # Linear elements, rotating-frame terms and constant forces: a = f - K q - C v.
     for i in range(n):
         s = force[i]
@@ -345,14 +379,14 @@ def accelerations(t, q, v, a, k_ptr, k_idx, k_val, c_ptr, c_idx, c_val, force, m
         for r in range(force_row.shape[0]):
             a[force_dof[r]] += force_gain[r] * _row(drive, force_row[r], di, dfrac)
         if gravity_row >= 0:  # the weights, turning backwards in the carrier frame
-            cg = _row(drive, gravity_row, di, dfrac)
-            sg = _row(drive, gravity_row + 1, di, dfrac)
+            cg = _row(drive, gravity_row, ki, kfrac)
+            sg = _row(drive, gravity_row + 1, ki, kfrac)
             for k in range(gravity_dof.shape[0]):
                 a[gravity_dof[k]] += gravity[0, k] * cg + gravity[1, k] * sg
     # Meshes: stiffness k_mean (1 + sum_h a_h cos(2 pi h tau) + b_h sin(2 pi h tau)).
     n_mesh = m_idx.shape[0]
     n_harm = m_fourier.shape[1]
-    base = TWO_PI * m_rate * t
+    base = TWO_PI * m_rate * tk
     cb, sb = math.cos(base), math.sin(base)
 
     for m in range(n_mesh):
@@ -362,8 +396,8 @@ def accelerations(t, q, v, a, k_ptr, k_idx, k_val, c_ptr, c_idx, c_val, force, m
             d += m_coef[m, k] * q[m_idx[m, k]]
             dd += m_coef[m, k] * v[m_idx[m, k]]
         if fx is not None and has_drive and mesh_row[m] >= 0:  # eccentric gears: centres moved
-            d += _row(drive, mesh_row[m], di, dfrac)
-            dd += _row(drive, mesh_row[m] + 1, di, dfrac)
+            d += _row(drive, mesh_row[m], ki, kfrac)
+            dd += _row(drive, mesh_row[m] + 1, ki, kfrac)
         side = 0 if m < n_mesh // 2 else 1
         # cos and sin of 2 pi (f_m t + phase) by angle addition
         c1 = cb * m_phase[m, 0] - sb * m_phase[m, 1]
@@ -386,7 +420,7 @@ def accelerations(t, q, v, a, k_ptr, k_idx, k_val, c_ptr, c_idx, c_val, force, m
         cage_speed, cage_phase, planet_speed, ball_spin = (b_params[3], b_params[4],
                                                            b_params[5], b_params[6])
         has_fault = faults.shape[1] > 0
-        cage = cage_phase + cage_speed * t
+        cage = cage_phase + cage_speed * tk
         step = TWO_PI / n_balls
         cs, ss = math.cos(step), math.sin(step)
         c0, s0 = math.cos(cage), math.sin(cage)
@@ -400,28 +434,37 @@ def accelerations(t, q, v, a, k_ptr, k_idx, k_val, c_ptr, c_idx, c_val, force, m
                 work[0, j] = 0.0
             cage_p = cage
             c, s = c0, s0
+            k_p, c_p = stiffness, clearance
+            if fx is not None and own_bearings:  # its own K and c, its cage's own start
+                k_p, c_p = bearings[p, 0], bearings[p, 1]
+                cage_p = cage + bearings[p, 2]
+                c, s = c0 * bearings[p, 3] - s0 * bearings[p, 4], \
+                    s0 * bearings[p, 3] + c0 * bearings[p, 4]
+            t_spin = tk
             if fx is not None and has_drive and slip_row[p] >= 0:  # cage turned by slip
-                cage_p, c, s = slipped_cage(drive, slip_row[p], di, dfrac, cage, c0, s0)
+                if spin_slip:  # the balls spin with the cage's slipped motion
+                    t_spin = tk + _row(drive, slip_row[p], di, dfrac) / cage_speed
+                cage_p, c, s = slipped_cage(drive, slip_row[p], di, dfrac, cage_p, c, s)
             if fx is None or not ball_terms:  # evenly spaced balls, slipping or not
                 if has_fault:
-                    fault_deflections(faults, 0, p, cage_p, step, t, planet_speed, ball_spin,
-                                      work)
-                fz, fe, q_max = ball_set_forces(dz, de, c, s, cs, ss, n_balls, stiffness,
-                                                clearance, work, q_max)
+                    fault_deflections(faults, 0, p, cage_p, step, tk, planet_speed, ball_spin,
+                                      t_spin, work)
+                fz, fe, q_max = ball_set_forces(dz, de, c, s, cs, ss, n_balls, k_p, c_p, work,
+                                                q_max)
             else:  # balls off even spacing, or with waviness of their own
                 if has_fault:
                     fault_deflections_per_ball(faults, fault_start, fault_ball, 0, p,
-                                               ball_offsets, cage_p, step, t,
-                                               planet_speed, ball_spin, work)
+                                               ball_offsets, cage_p, step, tk,
+                                               planet_speed, ball_spin, t_spin, work)
                 # ball 0 at cage + d_0, then ball to ball by step + d_{j+1} - d_j
                 c, s = c * first_cos[p] - s * first_sin[p], s * first_cos[p] + c * first_sin[p]
                 for j in range(n_balls):
                     cj, sj = c, s
                     c, s = (c * step_cos[p, j] - s * step_sin[p, j],
                             s * step_cos[p, j] + c * step_sin[p, j])
-                    delta = dz * cj + de * sj - clearance + work[0, j]
+                    delta = dz * cj + de * sj - c_p + work[0, j]
                     if delta > 0.0:
-                        load = stiffness * delta * math.sqrt(delta)
+                        load = k_p * delta * math.sqrt(delta)
                         fz += load * cj
                         fe += load * sj
                         if load > q_max:

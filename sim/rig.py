@@ -371,7 +371,7 @@ def rig_accelerations(t, q, v, a, params, faults, work, slip, slip_rate, modes):
         # In the shaft's frame the inner race is still and the outer race turns at
         # -shaft_speed: the planet bearing's frame, where the fault terms are written.
         fault_deflections(faults, 0, 0, cage_s - shaft_speed * t, step, t, -shaft_speed,
-                          params[_BALL_SPIN], work)
+                          params[_BALL_SPIN], t, work)
     fx, fy, _ = ball_set_forces(q[0], q[1], c, s, math.cos(step), math.sin(step), n_balls,
                                 params[_K], params[_CLEARANCE], work, 0.0)
     damping, mass = params[_DAMPING], params[_MASS]

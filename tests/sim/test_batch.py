@@ -51,6 +51,23 @@ def test_batched_records_equal_the_single_record_ones_bit_for_bit(effects):
         assert batched.case == case
 
 
+def test_schema_2_1_s_switches_batched_equal_the_single_records_bit_for_bit():
+    """Kinematics on the shaft, the spin slipping with the cage, start angles of each
+    record's own, each planet bearing its own K and c: each lane's arithmetic is still
+    the single-record kernel's."""
+    effects = replace(REALISTIC, shaft_kinematics=True, ball_spin_slip=True,
+                      start_phases=True, fault_streams="identity")
+    cases = [replace(c, gearbox=replace(c.gearbox,
+                                        bearing_clearances=(5e-6, 6e-6 + 1e-7 * k, 4e-6),
+                                        bearing_contact_stiffnesses=(1e10, 1.1e10, 0.9e10)))
+             for k, c in enumerate(mixed_cases(effects))]
+    assert len({structure(prepare(c)) for c in cases}) == 1  # one batch
+    for batched, case in zip(simulate_batch(cases), cases, strict=True):
+        single = sim.simulate(case)
+        for name in SIGNAL.channels:
+            np.testing.assert_array_equal(batched.channels[name], single.channels[name])
+
+
 def test_any_batch_size_gives_the_same_records():
     cases = mixed_cases(REALISTIC)
     whole = simulate_batch(cases)

@@ -67,7 +67,8 @@ def test_the_effects_kernel_with_every_effect_off_is_the_ideal_kernel_bit_for_bi
                                                                settle_time=0.05)))
     assert run.args[EFFECTS_ARG] is None  # every effect off: the ideal kernel
     switched_off = run.args[:EFFECTS_ARG] + (effect_arrays(run.model),)
-    assert not switched_off[EFFECTS_ARG][0].any()
+    flags = switched_off[EFFECTS_ARG][0]
+    assert list(flags) == [0, 0, 0, -1, 0, 0]  # every switch off (-1: no shaft followed)
     ideal, general = (rk4(run.q0.copy(), np.zeros_like(run.q0), 0.0, run.dt, run.n_steps,
                           *run.recorders, args)[0] for args in (run.args, switched_off))
     np.testing.assert_array_equal(general, ideal)
@@ -370,7 +371,7 @@ def test_balls_off_even_spacing_see_each_fault_at_their_own_angle():
         w = np.zeros((1, n_balls))
         fault_deflections_per_ball(faults[keep][None], fx.fault_start[keep][None],
                                    fx.fault_ball[keep][None], 0, 0, fx.ball_offsets[None],
-                                   cage, step, t, planet_speed, spin, w)
+                                   cage, step, t, planet_speed, spin, t, w)
         w = w[0]
         kind, _, order, amplitude, centre, half_width, depth, _ = faults[keep[0]]
         if kind == 0:

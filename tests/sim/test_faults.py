@@ -39,7 +39,7 @@ def _deflections(case, t):
     w = np.zeros((1, n_b))  # the kernel's arrays lead with the record (one here)
     cage = model.ball_params[4] + model.ball_params[3] * t
     fault_deflections(model.faults[None], 0, 0, cage, 2 * math.pi / n_b, t,
-                      model.ball_params[5], model.ball_params[6], w)
+                      model.ball_params[5], model.ball_params[6], t, w)
     return w[0]
 
 
