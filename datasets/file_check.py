@@ -43,7 +43,7 @@ from .file_layout import (
     RECORD_COLUMNS,
     SCALAR_LABELS,
     SCHEMA2_DEFAULTS,
-    SCHEMA_VERSION,
+    SCHEMA2_VERSIONS,
     StoreError,
     schema_version,
 )
@@ -240,7 +240,7 @@ def _check_signals(path, f: h5py.File, references: bool) -> int:
 def _layout(version: str) -> dict[str, tuple[tuple[int, ...], str, str]]:
     """``name -> (shape after the n rows, dtype kinds, what they are)`` of every
     per-record dataset a file of ``version`` holds besides the signals."""
-    new = version == SCHEMA_VERSION
+    new = version in SCHEMA2_VERSIONS
     per_kind = (len(FAULT_KINDS),)
     out = {f"labels/{k}": (() if k in SCALAR_LABELS else per_kind, NUMBERS, "numbers")
            for k in LABEL_DTYPES if new or k not in SCHEMA2_LABELS}

@@ -13,8 +13,12 @@ import numpy as np
 
 from .labels import SEVERITY_FIELDS
 
-SCHEMA_VERSION = "2.0"
-READABLE_VERSIONS = (SCHEMA_VERSION, "1.1")
+SCHEMA_VERSION = "2.1"
+SCHEMA2_VERSIONS = (SCHEMA_VERSION, "2.0")
+"""Versions of schema 2's layout: 2.1 changed the physics and added config fields (the
+effects that hold together, tolerance grades), not what a file holds, so a 2.0 file is
+read, checked and reused (its config at the added fields' old values) as a 2.1 file."""
+READABLE_VERSIONS = (*SCHEMA2_VERSIONS, "1.1")
 """Schema versions :func:`datasets.store.load_arrays` and :func:`datasets.splits.read_table`
 read (a schema-1.1 file with the fields it has, see :func:`schema1_fields`)."""
 LABEL_DTYPES = {"kinds": np.uint8, "class_id": np.int16, "contributions": np.float32,

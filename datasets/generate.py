@@ -30,7 +30,14 @@ from . import executors
 from .labels import class_name
 from .output_lock import OutputLock
 from .schema import GenerateConfig, load_config
-from .store import SCHEMA_VERSION, PartStore, StoreError, assemble, out_of_space, stored_records
+from .store import (
+    SCHEMA2_VERSIONS,
+    PartStore,
+    StoreError,
+    assemble,
+    out_of_space,
+    stored_records,
+)
 from .units import unit_family
 
 EXIT_CONFIG = 2
@@ -187,9 +194,9 @@ def _reusable(config: GenerateConfig, path) -> list[int]:
     except (OSError, KeyError) as err:
         raise StoreError(f"dataset.reuse: {path} is not a finished dataset file ({err})") \
             from None
-    if version != SCHEMA_VERSION:
+    if version not in SCHEMA2_VERSIONS:
         raise StoreError(f"dataset.reuse: {path} is a schema-{version} file, and only "
-                         f"schema-{SCHEMA_VERSION} records can be copied (schema 2 adds "
+                         "schema-2 records can be copied (schema 2 adds "
                          "units, references and the energy-share label): regenerate it, "
                          "or leave it out of dataset.reuse")
     theirs = fingerprint_of(stored, ("n_records",))

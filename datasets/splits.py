@@ -182,7 +182,7 @@ def read_table(path_or_paths, *, scan_samples: bool = True) -> RecordTable:
         differ in schema version, sampling rate, samples per record or
         fault-kind order.
     """
-    from .store import SCHEMA_VERSION, schema1_fields
+    from .store import SCHEMA2_VERSIONS, schema1_fields
 
     paths = as_paths(path_or_paths)
     counts, fields, first, length = [], {}, None, None
@@ -214,7 +214,7 @@ def read_table(path_or_paths, *, scan_samples: bool = True) -> RecordTable:
             counts.append(n)
             for name in names:
                 fields.setdefault(name, []).append(f[f"labels/{name}"][:])
-            if version == SCHEMA_VERSION:
+            if version in SCHEMA2_VERSIONS:
                 more = {"contributions_coherence": f["labels/contributions_coherence"][:],
                         "interaction": f["labels/interaction"][:],
                         "unit": f["records/unit"][:],

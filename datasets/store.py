@@ -65,6 +65,7 @@ from .file_layout import (
     RECORD_COLUMNS,
     SCALAR_LABELS,
     SCHEMA2_DEFAULTS,
+    SCHEMA2_VERSIONS,
     SCHEMA_VERSION,
     StoreError,
     schema1_fields,
@@ -284,7 +285,9 @@ def _in_child(function, *args, **kwargs) -> None:
         raise StoreError(text)
     if name == "KeyboardInterrupt":
         raise KeyboardInterrupt
-    if code is not None or name == "OSError":
+    # h5py reports some failed writes (a flush) as a RuntimeError: one whose text says
+    # the file system refused more bytes is that OSError.
+    if code is not None or name == "OSError" or out_of_space(RuntimeError(text)):
         raise OSError(code, text) if code is not None else OSError(text)
     raise RuntimeError(f"writing the file failed ({name or kind}): {text}")
 
@@ -382,7 +385,7 @@ def stored_records(path, indices):
     """
     with h5py.File(path, "r") as f:
         version = schema_version(path, f)
-        if version != SCHEMA_VERSION:
+        if version not in SCHEMA2_VERSIONS:
             raise StoreError(f"{path} is a schema-{version} file: its records lack what "
                              f"schema {SCHEMA_VERSION} stores (units, references, the "
                              "energy-share label); regenerate it")
@@ -469,7 +472,7 @@ def load_arrays(path, rows=None, *, references: bool = False) -> dict:
                "operating": np.column_stack([take("operating/input_speed_rpm"),
                                              take("operating/load_torque")]),
                "index": take("records/index"), "schema_version": version}
-        if version == SCHEMA_VERSION:
+        if version in SCHEMA2_VERSIONS:
             out.update(contributions_coherence=take("labels/contributions_coherence"),
                        interaction=take("labels/interaction"), unit=take("records/unit"))
         else:

@@ -97,7 +97,7 @@ CASES = {
     "kind_order": (edited(lambda f: f.attrs.__setitem__(
         "fault_kinds", json.dumps(list(sim.FAULT_KINDS)[::-1]))), "fault_kinds = "),
     "schema_0.9": (edited(lambda f: f.attrs.__setitem__("schema_version", "0.9")),
-                   "has schema_version '0.9', expected '2.0'"),
+                   "has schema_version '0.9', expected '2.1'"),
     "foreign_hdf5": (edited(lambda f: f.attrs.__delitem__("schema_version")),
                      "no root attribute schema_version"),
     "nan": (signal_set(3, 17, np.nan), r"signals.?(row )?\[?3\]?.*1 NaN"),
@@ -155,7 +155,7 @@ def test_good_files_pass_a_schema1_file_too(good, tmp_path):
     from datasets.store import load_arrays
     from datasets.torch_dataset import IASDataset
 
-    assert check_dataset_file(good, references=True) == "2.0"
+    assert check_dataset_file(good, references=True) == "2.1"
     assert len(IASDataset(good)) == N_RECORDS
     assert load_arrays(good, references=True)["references"].shape == (N_RECORDS, N_SAMPLES)
     old = tmp_path / "old.h5"
@@ -193,7 +193,7 @@ def test_the_scan_goes_by_blocks_and_names_the_first_bad_record(good, tmp_path,
     with pytest.raises(DatasetFileError, match=r"signals row 4 \(records/index 14\) holds 1 "
                                                "infinite samples of 256"):
         check_dataset_file(path)
-    assert check_dataset_file(path, scan_samples=False) == "2.0"
+    assert check_dataset_file(path, scan_samples=False) == "2.1"
 
 
 # --- the readers --------------------------------------------------------------------------

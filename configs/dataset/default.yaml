@@ -34,12 +34,13 @@ reference: true              # simulate and store each record's healthy referenc
 # effect on the IAS is measured. Relative spreads: each parameter uniform within
 # +-spread of its nominal value (0 <= spread < 1).
 tolerances:
-  # grade: iso_standard      # a named manufacturing grade (docs/MODEL.md, "Manufacturing
-  #                          # tolerance grades"): custom (absent: these fields, schema 2.0),
-  #                          # schema2_0 (these numbers), iso_fine (IT5, ISO 1328 class 5,
-  #                          # group N) or iso_standard (IT6, class 6, group N). A named one
-  #                          # replaces pin_error_*, eccentricity_* and clearance (and, under
-  #                          # group N, planet_clearance). Add it with +dataset.tolerances.grade=...
+  grade: iso_standard        # a named manufacturing grade (docs/MODEL.md, "Manufacturing
+  #                          # tolerance grades"): iso_standard (IT6, ISO 1328 class 6,
+  #                          # group N; schema 2.1's), iso_fine (IT5, class 5, group N),
+  #                          # schema2_0 (the numbers below) or custom (the fields below,
+  #                          # schema 2.0's). A named one replaces pin_error_*,
+  #                          # eccentricity_* and clearance (and, under group N,
+  #                          # planet_clearance).
   mesh_stiffness: 0.05       # sun and ring mean mesh stiffnesses
   support_stiffness: 0.10    # sun, ring, carrier radial supports; ring torsional support
   contact_stiffness: 0.10    # the planet bearings' Hertzian K
@@ -55,10 +56,10 @@ tolerances:
   eccentricity_planet: 1.0e-6
   eccentricity_ring: 1.0e-6
   # Added after schema 2.0, drawn after its draws: at 0 the units are schema 2.0's.
-  shaft_stiffness: 0.0       # the coupling's and the output shaft's torsional stiffnesses
-  speed_loop: 0.0            # the speed loop's bandwidth (its gains follow it)
-  planet_clearance: 0.0      # each planet bearing's own clearance about the unit's
-  planet_contact_stiffness: 0.0  # each planet bearing's own Hertzian K about the unit's
+  shaft_stiffness: 0.10      # the coupling's and the output shaft's torsional stiffnesses
+  speed_loop: 0.10           # the speed loop's bandwidth (its gains follow it)
+  planet_clearance: 0.0      # each planet bearing's own clearance about the unit's (group N: drawn)
+  planet_contact_stiffness: 0.05  # each planet bearing's own Hertzian K about the unit's
 # The measurement chain (sim.encoder.Encoder's fields, docs/ENCODER.md; null: none, the
 # loader serves the true IAS). The file stores the true IAS; the loader measures it with
 # this encoder, the unit's line errors and the record's encoder seed. Encoder.typical():

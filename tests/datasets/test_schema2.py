@@ -35,6 +35,11 @@ SMALL = ["dataset=small", "dataset.n_records=5", "dataset.seed=5", "dataset.unit
 
 
 def compose_generate(*overrides):
+    """The config of these overrides, on schema 2.0's dataset config
+    (``dataset=archive/schema2_0``, whose tolerances these tests read) unless they name
+    another (schema 2.1's additions: tests/datasets/test_schema2_1.py)."""
+    if not any(o.startswith("dataset=") for o in overrides):
+        overrides = ("dataset=archive/schema2_0", *overrides)
     with initialize_config_dir(config_dir=str(CONFIG_DIR), version_base="1.3"):
         return compose(config_name="generate", overrides=list(overrides))
 
@@ -398,7 +403,7 @@ def test_reuse_refuses_a_schema1_file_and_another_version_is_refused(schema1_fil
         f.attrs["schema_version"] = "0.9"
     for reader in (load_arrays, read_table):
         with pytest.raises((StoreError, ValueError),
-                           match=r"old.h5 has schema_version '0.9', expected '2.0'.*"
+                           match=r"old.h5 has schema_version '0.9', expected '2.1'.*"
                                  "regenerate"):
             reader(old)
 

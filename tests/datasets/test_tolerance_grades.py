@@ -36,7 +36,11 @@ def config(tmp_path):
 
 
 def grade(name):
-    return f"+dataset.tolerances.grade={name}"
+    return f"dataset.tolerances.grade={name}"
+
+
+SCHEMA2_0 = "dataset=archive/schema2_0"
+"""Schema 2.0's dataset config, as configs/dataset/default.yaml was before schema 2.1."""
 
 
 # --- the grades' values, from the standards ------------------------------------------------
@@ -76,14 +80,15 @@ def test_the_iso_grades_are_the_standards_formulas_and_tables():
 
 def test_the_schema2_0_grade_is_schema_2_0s_default_config(config):
     values = grade_values("schema2_0", sim.Gearbox())
-    tol = config().dataset.tolerances  # configs/dataset/default.yaml
+    tol = config(SCHEMA2_0).dataset.tolerances  # schema 2.0's configs/dataset/default.yaml
     assert values.pin_error == tol.pin_error_radial == tol.pin_error_tangential == 1e-6
     assert (values.eccentricity_sun, values.eccentricity_planet, values.eccentricity_ring) \
         == (tol.eccentricity_sun, tol.eccentricity_planet, tol.eccentricity_ring)
     assert values.clearance_spread == tol.clearance == 0.2 and values.clearance_range is None
     assert grade_values("custom", sim.Gearbox()) is None
     assert set(GRADES) == {"custom", "schema2_0", "iso_fine", "iso_standard"}
-    a, b = config("dataset.units=20"), config("dataset.units=20", grade("schema2_0"))
+    a, b = (config(SCHEMA2_0, "dataset.units=20"),
+            config(SCHEMA2_0, "dataset.units=20", grade("schema2_0")))
     for u in range(20):
         assert units_module.unit_parameters(a, u) == units_module.unit_parameters(b, u)
 
@@ -143,7 +148,9 @@ GOLDEN_UNITS = {
 
 # sha256 (16 hex digits) of the repr of DRAWN over every unit of the config, computed
 # BEFORE this change (commit 53107e1) with the function below.
-GOLDEN_DIGESTS = {"default": "2b9c84777a964e0b", "benchmark_schema2": "8b9c9be7eae75e6d"}
+# (configs/dataset/default.yaml then is archive/schema2_0 now.)
+GOLDEN_DIGESTS = {"archive/schema2_0": "2b9c84777a964e0b",
+                  "benchmark_schema2": "8b9c9be7eae75e6d"}
 DRAWN = (
     *(("gearbox", n) for n in (
         "mesh_stiffness_sun", "mesh_stiffness_ring", "support_stiffness_sun",
@@ -168,7 +175,7 @@ def units_digest(cfg) -> str:
 
 
 def test_a_config_without_a_grade_draws_schema_2_0s_units_bit_for_bit(config):
-    cfg = config()
+    cfg = config(SCHEMA2_0)
     for u, golden in GOLDEN_UNITS.items():
         gearbox, bearing = units_module.unit_parameters(cfg, u)
         for (section, name), value in golden.items():
@@ -181,11 +188,12 @@ def test_a_config_without_a_grade_draws_schema_2_0s_units_bit_for_bit(config):
 def test_the_added_spreads_at_zero_and_grade_custom_leave_the_units_alone(config):
     explicit = config(grade("custom"), *(f"dataset.tolerances.{k}=0"
                                          for k in ToleranceSpace.ADDED_FIELDS))
-    assert units_digest(explicit) == GOLDEN_DIGESTS["default"]
+    assert units_digest(explicit) == GOLDEN_DIGESTS["archive/schema2_0"]
 
 
 # Computed BEFORE this change (commit 53107e1, before any field of schema 2.1).
-GOLDEN_FINGERPRINTS = {"default": ("27d30388859ba9a2", "b06c12b7f08c5b55"),
+# (configs/dataset/default.yaml then is archive/schema2_0 now.)
+GOLDEN_FINGERPRINTS = {"archive/schema2_0": ("27d30388859ba9a2", "b06c12b7f08c5b55"),
                        "benchmark": ("43a0e4efc090a5ac", "d99ccc962513cd2e"),
                        "benchmark_schema2": ("362a3c39c71b655d", "af1033ab52bb16da"),
                        "archive/schema1": ("14c3ef755d22558d", "6416b2411e1a4ec3")}
@@ -197,8 +205,8 @@ def test_todays_configs_keep_their_fingerprint_and_unit_family(config):
         assert cfg.fingerprint() == fingerprint, name
         assert units_module.unit_family(cfg.resolved) == family, name
     # a config that writes the new fields at their schema-2.0 values hashes as one without
-    cfg = config()
-    written = config(grade("custom"))
+    cfg = config(SCHEMA2_0)
+    written = config(SCHEMA2_0, grade("custom"))
     assert written.resolved["dataset"]["tolerances"]["grade"] == "custom"
     assert written.fingerprint() == cfg.fingerprint()
     assert units_module.unit_family(written.resolved) == units_module.unit_family(cfg.resolved)
@@ -207,8 +215,8 @@ def test_todays_configs_keep_their_fingerprint_and_unit_family(config):
     before = {**cfg.resolved, "dataset": {**cfg.resolved["dataset"], "tolerances": tolerances}}
     assert fingerprint_of(before) == cfg.fingerprint()
     # another grade or a spread > 0 makes other units: another hash, another family
-    for other in (config(grade("schema2_0")), config(grade("iso_fine")),
-                  config("dataset.tolerances.speed_loop=0.1")):
+    for other in (config(SCHEMA2_0, grade("schema2_0")), config(SCHEMA2_0, grade("iso_fine")),
+                  config(SCHEMA2_0, "dataset.tolerances.speed_loop=0.1")):
         assert other.fingerprint() != cfg.fingerprint()
         assert units_module.unit_family(other.resolved) \
             != units_module.unit_family(cfg.resolved)
@@ -231,8 +239,8 @@ def test_dropping_a_nested_added_field_copies_and_leaves_the_config_alone():
 
 def test_a_grades_units_lie_within_its_bounds(config):
     n_units = 200
-    fine = config(f"dataset.units={n_units}", grade("iso_fine"))
-    standard = config(f"dataset.units={n_units}", grade("iso_standard"))
+    fine = config(SCHEMA2_0, f"dataset.units={n_units}", grade("iso_fine"))
+    standard = config(SCHEMA2_0, f"dataset.units={n_units}", grade("iso_standard"))
     nominal = fine.base_case()
     low, high = 2.5e-6, 10e-6
     clearances = []
@@ -270,8 +278,8 @@ def test_a_grades_units_lie_within_its_bounds(config):
 def test_the_added_spreads_vary_what_they_name_and_nothing_else(config):
     spreads = {"shaft_stiffness": 0.2, "speed_loop": 0.1, "planet_clearance": 0.15,
                "planet_contact_stiffness": 0.05}
-    base = config("dataset.units=30")
-    varied = config("dataset.units=30", *(f"dataset.tolerances.{k}={v}"
+    base = config(SCHEMA2_0, "dataset.units=30")
+    varied = config(SCHEMA2_0, "dataset.units=30", *(f"dataset.tolerances.{k}={v}"
                                           for k, v in spreads.items()))
     nominal = base.base_case().gearbox
     for u in range(30):
@@ -289,7 +297,7 @@ def test_the_added_spreads_vary_what_they_name_and_nothing_else(config):
                    for k in g1.bearing_contact_stiffnesses)
         assert g1.speed_control_damping == nominal.speed_control_damping
     # one spread alone moves its own parameters only
-    alone = config("dataset.units=30", "dataset.tolerances.speed_loop=0.1")
+    alone = config(SCHEMA2_0, "dataset.units=30", "dataset.tolerances.speed_loop=0.1")
     g, _ = units_module.unit_parameters(alone, 3)
     g1, _ = units_module.unit_parameters(varied, 3)
     assert g.speed_control_bandwidth == g1.speed_control_bandwidth
@@ -352,12 +360,12 @@ def test_the_docs_list_the_added_tolerances_and_the_grades_values():
     defaults = yaml.safe_load((CONFIG_DIR / "dataset" / "default.yaml").read_text())
     for name, params, default, draw in rows:
         name = name.strip("`")
-        assert float(default) == defaults["tolerances"][name] == 0.0, name
+        assert float(default) == defaults["tolerances"][name], name
         assert draw.startswith("relative"), name
         if name in units_module.RELATIVE_ADDED:
             assert {f"`{p}`" for _, p in units_module.RELATIVE_ADDED[name]} \
                 <= set(params.replace(",", " ").split()), name
-    assert "grade" not in defaults["tolerances"]  # a commented example only, for now
+    assert defaults["tolerances"]["grade"] == "iso_standard"  # schema 2.1's
     rows = {r[0].split(" (")[0].split(",")[0]: r for r in
             _tables(docs / "MODEL.md")["quantity (model field)"]}
     gearbox = sim.Gearbox()

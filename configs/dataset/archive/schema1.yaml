@@ -15,6 +15,7 @@ dataset:
   reference: false
   encoder: null
   tolerances:
+    grade: custom
     mesh_stiffness: 0.0
     support_stiffness: 0.0
     contact_stiffness: 0.0
@@ -27,3 +28,7 @@ dataset:
     eccentricity_sun: 0.0
     eccentricity_planet: 0.0
     eccentricity_ring: 0.0
+    shaft_stiffness: 0.0
+    speed_loop: 0.0
+    planet_clearance: 0.0
+    planet_contact_stiffness: 0.0
