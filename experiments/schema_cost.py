@@ -1,4 +1,5 @@
-"""What a schema-2 record costs against a schema-1 record with the same labels.
+"""What a schema-2.1 record costs against a schema-2.0 and a schema-1 record with the same
+labels.
 
 Run ``python experiments/schema_cost.py [--records N] [--duration S] [--repeats R]``.
 
@@ -7,10 +8,14 @@ waviness, gravity, mesh contact loss, load and speed fluctuation), unit-to-unit 
 (``dataset.units``, ``dataset.tolerances``) and a healthy reference per record. Its
 labels need, per record, the compound run, each fault alone and the label's healthy
 twin (for two or more faults), and the reference: the same simulations whatever the
-physics. So "at equal labels" the two sides differ in the physics only:
+physics. So "at equal labels" the sides differ in the physics only:
 
-``schema 2``
-    ``dataset=small`` as shipped (schema 2's defaults);
+``schema 2.1``
+    ``dataset=small`` as shipped (schema 2.1's defaults: the effects that hold
+    together, the ISO tolerance grade, per-unit and per-planet spreads);
+``schema 2.0``
+    ``dataset=archive/schema2_0``: schema 2.0's effects and tolerances, the same
+    simulations per record;
 ``schema 1, equal labels``
     the same records and labels on the ideal model: ``effects=ideal``, ``dataset.units=0``
     and no tolerances, the reference and both contribution labels kept;
@@ -24,8 +29,9 @@ not depend on the schema-2 additions), ``--repeats`` times, the worker's cache o
 runs emptied before each (a generator meets each record once; the conditions are
 continuous, so no healthy run serves two records); the model is compiled before any
 timing. Printed: the median seconds per record of each side, the simulations per record
-and the seconds per simulation, the ratio of schema 2's cost to schema 1's at equal
-labels (the issue's target: at most 1.3), and that ratio's two factors: the physics
+and the seconds per simulation, the ratio of schema 2.1's cost to schema 2.0's (issue
+37's target: at most 1.1), the ratio of schema 2.1's cost to schema 1's at equal labels
+(issue 28's target: at most 1.3), and that ratio's two factors: the physics
 (seconds per simulation) and the simulations a record takes, in the sample and over
 2,000 records of the config (it depends on the numbers of faults drawn). The loader's
 encoder measurement is timed apart, per record (:func:`sim.encoder.measure` on a record
@@ -46,7 +52,9 @@ if str(ROOT) not in sys.path:  # run as a script, experiments/ is sys.path[0], n
     sys.path.insert(0, str(ROOT))
 
 TARGET = 1.3
-"""The issue's target: schema 2's cost per record at most this times schema 1's."""
+"""Issue 28's target: schema 2's cost per record at most this times schema 1's."""
+TARGET_2_1 = 1.1
+"""Issue 37's target: schema 2.1's cost per record at most this times schema 2.0's."""
 IDEAL_TOLERANCES = ("mesh_stiffness", "support_stiffness", "contact_stiffness", "damping_ratio",
                     "clearance", "mass", "inertia", "pin_error_radial", "pin_error_tangential",
                     "eccentricity_sun", "eccentricity_planet", "eccentricity_ring")
@@ -61,7 +69,8 @@ def sides(duration: float, output: Path) -> dict[str, dict]:
 
     common = [f"signal.duration={duration}", "executor=serial", "executor.progress=false"]
     overrides = {
-        "schema 2": ["dataset=small"],
+        "schema 2.1": ["dataset=small"],
+        "schema 2.0": ["dataset=archive/schema2_0"],
         "schema 1, equal labels": ["dataset=small", "effects=ideal", "dataset.units=0",
                                    *(f"dataset.tolerances.{t}=0.0" for t in IDEAL_TOLERANCES)],
         "schema 1 as generated": ["dataset=archive/schema1"],
@@ -86,7 +95,7 @@ def simulations_per_record(configs: dict, n: int) -> tuple[float, float]:
     from datasets.sampling import draw_record
     from datasets.schema import load_config
 
-    config = load_config(configs["schema 2"])
+    config = load_config(configs["schema 2.1"])
     faults = np.array([len(draw_record(config, i).faults) for i in range(n)])
     two = np.where(faults <= 1, 2, faults + 3)
     one = np.where(faults == 0, 1, np.where(faults == 1, 2, faults + 2))
@@ -134,25 +143,26 @@ def main(argv=None) -> int:
     for name in configs:
         print(f"| {name} | {np.median(per_record[name]):.3f} | "
               f"{np.mean(simulations[name]):.2f} | {per_simulation[name]:.3f} |")
-    ratios = per_record["schema 2"] / per_record["schema 1, equal labels"]
-    ratio = float(np.median(ratios))
-    print(f"\nschema 2 / schema 1 at equal labels: {ratio:.3f} (repeats "
-          f"{', '.join(f'{r:.3f}' for r in ratios)}; target <= {TARGET}: "
-          f"{'met' if ratio <= TARGET else 'not met'})")
-    two, one = per_simulation["schema 2"], per_simulation["schema 1, equal labels"]
+    for against, target in (("schema 2.0", TARGET_2_1), ("schema 1, equal labels", TARGET)):
+        ratios = per_record["schema 2.1"] / per_record[against]
+        ratio = float(np.median(ratios))
+        print(f"\nschema 2.1 / {against}: {ratio:.3f} (repeats "
+              f"{', '.join(f'{r:.3f}' for r in ratios)}; target <= {target}: "
+              f"{'met' if ratio <= target else 'not met'})")
+    two, one = per_simulation["schema 2.1"], per_simulation["schema 1, equal labels"]
     population = simulations_per_record(configs, 2000)
     print(f"of which the physics (seconds per simulation): {two / one:.3f}; the simulations "
-          f"a record takes: {np.mean(simulations['schema 2']):.2f} against "
+          f"a record takes: {np.mean(simulations['schema 2.1']):.2f} against "
           f"{np.mean(simulations['schema 1, equal labels']):.2f} in this sample, "
           f"{population[0]:.2f} against {population[1]:.2f} (ratio "
           f"{population[0] / population[1]:.3f}) over 2,000 records of the config")
 
     from sim.encoder import Encoder, measure
 
-    x = simulate_record(configs["schema 2"], 0)
+    x = simulate_record(configs["schema 2.1"], 0)
     ias = x["signal"].astype(float) + x["nominal_speed"]
-    fs = float(configs["schema 2"]["signal"]["fs"])
-    encoder = Encoder(**configs["schema 2"]["dataset"]["encoder"])
+    fs = float(configs["schema 2.1"]["signal"]["fs"])
+    encoder = Encoder(**configs["schema 2.1"]["dataset"]["encoder"])
     times = []
     for seed in range(10):
         start = time.perf_counter()

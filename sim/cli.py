@@ -323,7 +323,8 @@ def print_info(case: Case, file=None) -> None:
 
 def ideal_case(case: Case) -> Case:
     """The same case on the seed paper's ideal model: no effect, no unit error."""
-    gearbox = replace(case.gearbox, **{name: () for name in Gearbox.ERRORS_PER_PLANET},
+    gearbox = replace(case.gearbox, **{name: () for name in (*Gearbox.ERRORS_PER_PLANET,
+                                                             *Gearbox.BEARINGS_PER_PLANET)},
                       eccentricity_sun=0.0, eccentricity_sun_phase_deg=0.0,
                       eccentricity_ring=0.0, eccentricity_ring_phase_deg=0.0)
     return replace(case, gearbox=gearbox, effects=Effects())

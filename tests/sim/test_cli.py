@@ -261,7 +261,7 @@ def test_figure_of_a_per_planet_channel(tmp_path):
 
 
 def test_compare_mode_draws_the_ideal_case_beside_the_realistic_one(tmp_path, capsys):
-    cfg = compose_sim("mode=compare", "effects=realistic", "gearbox=unit_example",
+    cfg = compose_sim("mode=compare", "effects=realistic", "gearbox=unit_iso",
                       "faults=localized_inner", "signal.duration=0.3", "signal.settle_time=0.1",
                       "signal.fs=2560", "name=cmp", f"output_dir={tmp_path}")
     assert run(cfg) == 0
