@@ -97,3 +97,44 @@ def test_a_schema_2_0_file_still_loads(schema2_0_file, tmp_path):
     np.testing.assert_array_equal(arrays["unit"], GOLDEN["records/unit"])
     np.testing.assert_array_equal(arrays["contributions_coherence"],
                                   load_arrays(schema2_0_file)["contributions_coherence"])
+
+
+def test_a_record_s_labels_are_those_recomputed_from_its_faults_run_alone(tmp_path):
+    """A compound of a ball waviness behind a race waviness (schema 2.0's label bug):
+    its energy shares and interaction, as the generator stores them, equal those
+    recomputed here from the compound, each of its faults simulated alone (the fault as
+    the case holds it, keyed on its identity) and its healthy twin."""
+    from sim.analysis import fault_energy_shares
+
+    from datasets.sampling import draw_record
+    from datasets.worker import clear_caches, simulate_record
+
+    cfg = config("dataset=small", "signal.duration=0.2", "signal.settle_time=0.2",
+                 "dataset.reference=false", f"dataset.output={tmp_path / 'd.h5'}")
+    index = next(i for i in range(500)
+                 if {f.kind for f in draw_record(cfg, i).faults}
+                 >= {"distributed_ball", "distributed_inner"}
+                 or {f.kind for f in draw_record(cfg, i).faults}
+                 >= {"distributed_ball", "distributed_outer"})
+    case = draw_record(cfg, index).case(cfg)
+    kinds = [f.kind for f in case.faults]
+    assert kinds.index("distributed_ball") > 0  # behind a race waviness in the list
+    clear_caches()
+    record = simulate_record(cfg.resolved, index)
+    compound = sim.simulate(case).carrier_ias
+    singles = [sim.simulate(case.with_faults(f)).carrier_ias for f in case.faults]
+    healthy = sim.simulate(case.with_faults()).carrier_ias
+    shares, interaction = fault_energy_shares(compound, singles, healthy)
+    for kind, share in zip(kinds, shares, strict=True):
+        assert record["labels"]["contributions"][sim.FAULT_KINDS.index(kind)] \
+            == np.float32(share), kind
+    assert record["labels"]["interaction"] == np.float32(interaction)
+    # ... and each single is the compound's fault: the ball waviness's per-ball phases and
+    # amplitudes alone are those it has in the compound (under schema 2.0's key, not).
+    from sim.assembly import build_model
+
+    ball = kinds.index("distributed_ball")
+    in_compound = build_model(case).effects.fault_ball[ball]
+    alone = build_model(case.with_faults(case.faults[ball])).effects.fault_ball[0]
+    assert not np.allclose(in_compound, [1.0, 0.0])
+    np.testing.assert_array_equal(alone, in_compound)
