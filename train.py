@@ -152,6 +152,13 @@ def build_data(cfg) -> dict:
                           "accepted it only with a record spectrum")
     if source == "stored":
         from datasets.healthy_reference import StoredReference
+        from datasets.splits import refuse_self_referencing_file
+
+        for path in paths:  # a record's reference must not be a record (issue 38's guard)
+            try:
+                refuse_self_referencing_file(path)
+            except ValueError as err:
+                raise ConfigError(f"data.healthy_reference = stored: {err}") from None
 
         reference = StoredReference(spectrum, bool(data.order_domain), int(data.samples_per_rev))
         print("train: each record read against its own stored healthy reference", flush=True)

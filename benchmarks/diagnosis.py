@@ -563,6 +563,14 @@ def main(argv=None) -> int:
         print(f"diagnosis: error: --noise-on reference: {args.data[0]} holds no references "
               "(accepted a schema-2 file made with dataset.reference=true)", file=sys.stderr)
         return 2
+    if has_references:  # a benchmark never hands a method its test record as reference
+        from datasets.splits import refuse_self_referencing_file
+
+        try:
+            refuse_self_referencing_file(args.data[0])
+        except ValueError as err:
+            print(f"diagnosis: error: --data {err}", file=sys.stderr)
+            return 2
     data = load_arrays(args.data[0], references=has_references)
     data["orders"] = drawn_orders(args.data[0]) if args.coherence_orders == "dataset" else None
     if args.measured:

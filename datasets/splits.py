@@ -480,6 +480,49 @@ def split_records(path_or_paths, fractions=(0.7, 0.15, 0.15), seed: int = 0,
     return _split_by_operating(table, frac, test_above_rpm, val_above_rpm)
 
 
+def refuse_self_referencing_file(path, block: int = 256) -> None:
+    """Refuse a dataset file in which a record's healthy reference is an exact copy of a
+    record (:func:`refuse_shared_references` over the whole file, ``block`` rows in memory
+    at a time): a benchmark on it would hand a method the record it is tested on.
+
+    Raises
+    ------
+    ValueError
+        Naming the file and the records whose copy is among its references.
+    """
+    import h5py
+
+    with h5py.File(path, "r") as f:
+        if "references" not in f:
+            return
+        held = set()
+        for at in range(0, f["references"].shape[0], block):
+            held.update(_row_digests(f["references"][at:at + block]))
+        index = f["records/index"][:]
+        shared = []
+        for at in range(0, f["signals"].shape[0], block):
+            digests = _row_digests(f["signals"][at:at + block])
+            shared += [int(index[at + k]) for k, d in enumerate(digests) if d in held]
+    if shared:
+        raise ValueError(f"{path}: {_shared_message(shared)}")
+
+
+def _row_digests(array) -> list[bytes]:
+    """A 16-byte blake2b digest of each row's bytes."""
+    import hashlib
+
+    array = np.ascontiguousarray(array)
+    return [hashlib.blake2b(row.tobytes(), digest_size=16).digest() for row in array]
+
+
+def _shared_message(ids, what: str = "record") -> str:
+    shown = ", ".join(str(int(i)) for i in ids[:10])
+    return (f"{len(ids)} {what}(s) ({shown}{', ...' if len(ids) > 10 else ''}) are exact "
+            "copies of a healthy reference a method may use: accepted references with "
+            "randomness of their own (schema-2 files made with dataset.reference and random "
+            "effects), never a test record")
+
+
 def refuse_shared_references(references, signals, rows=None) -> None:
     """Refuse healthy references that are copies of records a method is tested on.
 
@@ -503,19 +546,8 @@ def refuse_shared_references(references, signals, rows=None) -> None:
     ValueError
         Naming the test records whose exact copy is among the references.
     """
-    import hashlib
-
-    def digests(array):
-        array = np.ascontiguousarray(array)
-        return [hashlib.blake2b(row.tobytes(), digest_size=16).digest() for row in array]
-
-    held = set(digests(references))
-    shared = [k for k, d in enumerate(digests(signals)) if d in held]
+    held = set(_row_digests(references))
+    shared = [k for k, d in enumerate(_row_digests(signals)) if d in held]
     if shared:
         ids = np.arange(len(signals)) if rows is None else np.asarray(rows)
-        shown = ", ".join(str(int(ids[k])) for k in shared[:10])
-        raise ValueError(
-            f"{len(shared)} test record(s) ({shown}{', ...' if len(shared) > 10 else ''}) "
-            "are exact copies of a healthy reference a method may use: accepted references "
-            "with randomness of their own (schema-2 files made with dataset.reference and "
-            "random effects), never a test record")
+        raise ValueError(_shared_message([ids[k] for k in shared], "test record"))

@@ -170,3 +170,39 @@ def test_both_splits_are_scored_at_every_snr(schema2_dataset, tmp_path,  # noqa:
                        "unit", "--methods", "trees", "--snr", "inf", "--operating-split-only"]
                       ) == 0
     assert scored == [("operating", [float("inf")])]
+
+
+def _self_referencing_copy(schema2_dataset, tmp_path):  # noqa: F811
+    """The file with one healthy record's reference made the record itself, as an ideal
+    model's would be (its healthy record and its reference the same run)."""
+    import shutil
+
+    import h5py
+
+    copy = tmp_path / "self.h5"
+    shutil.copy(schema2_dataset, copy)
+    with h5py.File(copy, "r+") as f:
+        healthy = int(np.flatnonzero(f["labels/class_id"][:] == 0)[0])
+        f["references"][healthy] = f["signals"][healthy]
+        return copy, int(f["records/index"][healthy])
+
+
+def test_the_benchmark_refuses_a_file_whose_healthy_records_are_their_own_references(
+        schema2_dataset, tmp_path, capsys):  # noqa: F811
+    """Issue 38's guard, in both commands: exit 2 (train: a ConfigError) with one line
+    naming the file and the record, before any fit."""
+    from datasets.splits import refuse_self_referencing_file
+
+    refuse_self_referencing_file(schema2_dataset)  # its own: independent references
+    copy, record = _self_referencing_copy(schema2_dataset, tmp_path)
+    bench = load_benchmark("diagnosis")
+    assert bench.main(["--data", str(copy), "--out", str(tmp_path / "out"), "--split-by",
+                       "unit", "--noise-on", "reference"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and f"({record})" in err[0] and "self.h5" in err[0]
+    assert not (tmp_path / "out").exists()
+    with pytest.raises(train.ConfigError,
+                       match=rf"data.healthy_reference = stored: .*\({record}\)"):
+        train.build_data(compose_train(copy, "data.split.by=unit", "data.length=512",
+                                       "+data.record_spectrum={nfft:2048,bins:128}",
+                                       "data.healthy_reference=stored"))
