@@ -180,11 +180,21 @@ def build_data(cfg) -> dict:
             floor = NoiseFloor.of_files(paths)
         except ValueError as err:
             raise ConfigError(f"data.noise_on: {err}") from None
+    cut = None
+    if noise_on == "vibration":
+        from datasets.noise_floor import NOISE_CUT_FACTOR, noise_cut_hz
+
+        try:
+            cut = noise_cut_hz(paths, data.get("noise_cut_factor", NOISE_CUT_FACTOR))
+        except ValueError as err:
+            raise ConfigError(f"data.{err}" if str(err).startswith("noise_cut_factor")
+                              else f"data.noise_on = vibration: {err}") from None
     common = dict(length=data.length, window=data.window, hop=data.hop,
                   normalize=str(data.normalize), order_domain=bool(data.order_domain),
                   samples_per_rev=int(data.samples_per_rev), scalars=_scalars(data),
                   record_spectrum=spectrum, healthy_reference=reference, noise_floor=floor,
-                  snr_on="reference" if noise_on == "reference" else "record",
+                  snr_on=noise_on if noise_on in ("reference", "vibration") else "record",
+                  noise_cut_hz=cut,
                   measure=measured, contribution_label=label,
                   cache_measured=_flag(data, "cache_measured"))
     seed = int(data.noise_seed)
@@ -251,13 +261,15 @@ def _noise_on(data) -> str:
     """``data.noise_on`` checked: what the SNRs are set on (absent: each record's power)."""
     from datasets.noise_floor import NOISE_ON
 
-    accepted = (*NOISE_ON, "reference")
+    accepted = (*NOISE_ON, "reference", "vibration")
     value = data.get("noise_on", "record")
     if value not in accepted:
         raise ConfigError(f"data.noise_on = {value!r}: accepted one of {list(accepted)} "
                           "(each record's fluctuation power, the healthy gearbox's "
-                          "simulated at its condition, or the record's stored healthy "
-                          "reference's: schema-2 files)")
+                          "simulated at its condition, the record's stored healthy "
+                          "reference's, or that reference's power above data.noise_cut_factor "
+                          "times the speed loop's bandwidth, the gearbox's vibration: "
+                          "schema-2 files)")
     return value
 
 

@@ -67,11 +67,12 @@ BASELINES_FIT = ("matched", "clean")
 """What the baselines fit on (``--baselines-fit``): noise at each scored SNR, or clean."""
 
 
-NOISE_ON_BENCHMARK = (*NOISE_ON, "reference")
+NOISE_ON_BENCHMARK = (*NOISE_ON, "reference", "vibration")
 """What the SNR is set on (``--noise-on``): each record's own fluctuation power, the
 healthy gearbox's at its condition (:class:`datasets.noise_floor.NoiseFloor`), or its
 own healthy reference's (schema-2 files with references: a sensor's floor at its unit
-and condition)."""
+and condition), or that true reference's power above a cut (``vibration``:
+:func:`datasets.features.vibration_power`, the schema-2.1 benchmark's axis)."""
 
 
 def fluctuation_power(signals) -> np.ndarray:
@@ -270,8 +271,10 @@ def drawn_orders(path) -> list[int] | None:
     import h5py
     from omegaconf import OmegaConf
 
+    from datasets.file_layout import SCHEMA2_VERSIONS
+
     with h5py.File(path, "r") as f:
-        if f.attrs.get("schema_version") != "2.0":
+        if f.attrs.get("schema_version") not in SCHEMA2_VERSIONS:
             return None
         config = OmegaConf.create(f.attrs["config"])
     drawn = OmegaConf.select(config, "dataset.severity.waviness_order")
@@ -469,7 +472,13 @@ def main(argv=None) -> int:
                         help="what each SNR is set on: each record's own IAS fluctuation "
                              "power (default), the healthy gearbox's at the record's "
                              "condition, simulated from the file's config, or the record's "
-                             "own healthy reference's (schema 2; both a sensor's floor)")
+                             "own healthy reference's (schema 2; both a sensor's floor), or "
+                             "that true reference's power above --noise-cut-factor times the "
+                             "speed loop's bandwidth (vibration: the gearbox's own, the "
+                             "schema-2.1 benchmark's axis)")
+    parser.add_argument("--noise-cut-factor", type=float, default=None,
+                        help="--noise-on vibration: the cut, times the file's "
+                             "gearbox.speed_control_bandwidth (>= 1; default 4)")
     parser.add_argument("--baselines-fit", choices=BASELINES_FIT, default="matched",
                         help="what the coherence and envelope baselines learn their "
                              "thresholds (and the envelope its logistic models) on: the fit "
@@ -559,8 +568,12 @@ def main(argv=None) -> int:
 
     with h5py.File(args.data[0], "r") as f:
         has_references = "references" in f
-    if args.noise_on == "reference" and not has_references:
-        print(f"diagnosis: error: --noise-on reference: {args.data[0]} holds no references "
+    if args.noise_cut_factor is not None and args.noise_on != "vibration":
+        print("diagnosis: error: --noise-cut-factor: accepted with --noise-on vibration only",
+              file=sys.stderr)
+        return 2
+    if args.noise_on in ("reference", "vibration") and not has_references:
+        print(f"diagnosis: error: --noise-on {args.noise_on}: {args.data[0]} holds no references "
               "(accepted a schema-2 file made with dataset.reference=true)", file=sys.stderr)
         return 2
     if has_references:  # a benchmark never hands a method its test record as reference
@@ -572,6 +585,22 @@ def main(argv=None) -> int:
             print(f"diagnosis: error: --data {err}", file=sys.stderr)
             return 2
     data = load_arrays(args.data[0], references=has_references)
+    vibration = None
+    if args.noise_on == "vibration":  # on the true references, before any measurement
+        from datasets.features import vibration_power
+        from datasets.noise_floor import NOISE_CUT_FACTOR, noise_cut_hz
+
+        try:
+            cut = noise_cut_hz(args.data[0], NOISE_CUT_FACTOR if args.noise_cut_factor is None
+                               else args.noise_cut_factor)
+        except ValueError as err:
+            text = str(err)
+            where = ("--noise-cut-factor" + text[len("noise_cut_factor"):]
+                     if text.startswith("noise_cut_factor") else f"--noise-on vibration: {text}")
+            print(f"diagnosis: error: {where}", file=sys.stderr)
+            return 2
+        vibration = vibration_power(data["references"], data["fs"], cut)
+        print(f"noise set on each true reference's power above {cut:g} Hz")
     data["orders"] = drawn_orders(args.data[0]) if args.coherence_orders == "dataset" else None
     if args.measured:
         try:
@@ -584,7 +613,8 @@ def main(argv=None) -> int:
         data["contributions"] = data["contributions_coherence"]
     powers = (NoiseFloor.of_file(args.data[0]).at(data["operating"])
               if args.noise_on == "healthy" else
-              fluctuation_power(data["references"]) if args.noise_on == "reference" else None)
+              fluctuation_power(data["references"]) if args.noise_on == "reference" else
+              vibration)
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     frac = tuple(args.fractions)

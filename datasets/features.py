@@ -129,6 +129,26 @@ def add_noise(clean, snr_db: float, rng: np.random.Generator, power=None) -> np.
     return clean + sigma * rng.standard_normal(clean.shape)
 
 
+def vibration_power(x, fs: float, cut_hz: float) -> np.ndarray:
+    """Each record's fluctuation power above ``cut_hz`` [signal units^2] (last axis).
+
+    The periodogram's power density (:func:`scipy.signal.periodogram`: a Hann window, a
+    linear trend removed, ``scaling="density"``) summed over the frequencies above the
+    cut, times its resolution: a line's power or a noise's share of it, the window's
+    leakage of a component a decade below the cut some 100 dB down (a healthy record's
+    slow wander stands some 40 dB over the gearbox's vibration). Set on a healthy
+    reference above a few times the speed loop's bandwidth, it is the gearbox's own
+    vibration, not the speed control's wander (docs/benchmark/DEFINITION_2_1.md).
+    """
+    import scipy.signal
+
+    if not (np.isfinite(cut_hz) and 0 < cut_hz < fs / 2):
+        raise ValueError(f"cut_hz = {cut_hz!r}: accepted 0 < Hz < fs / 2 = {fs / 2:g}")
+    f, p = scipy.signal.periodogram(np.asarray(x, np.float64), fs, window="hann",
+                                    detrend="linear", scaling="density", axis=-1)
+    return p[..., f > cut_hz].sum(axis=-1) * (f[1] - f[0])
+
+
 # -- the angle domain ---------------------------------------------------------------------
 
 def _angle(x, fs: float) -> np.ndarray:

@@ -16,6 +16,8 @@ is read, so no split's labels or signals enter it).
 
 from __future__ import annotations
 
+import math
+import os
 from dataclasses import dataclass
 
 import numpy as np
@@ -100,3 +102,44 @@ class NoiseFloor:
                              f"floor holds none; accepted one of its {len(self.conditions)} "
                              "conditions (NoiseFloor.of_file of the records' own file)")
         return self.powers[same.argmax(axis=1)]
+
+
+NOISE_CUT_FACTOR = 4.0
+"""The schema-2.1 benchmark's cut, in multiples of the speed loop's bandwidth
+(docs/benchmark/DEFINITION_2_1.md): above it a healthy record's fluctuation is the
+gearbox's own vibration, not the speed control's wander."""
+
+
+def noise_cut_hz(paths, factor: float = NOISE_CUT_FACTOR) -> float:
+    """The cut [Hz] of the vibration noise axis: ``factor`` times the speed loop's
+    bandwidth of the files' nominal gearbox (``gearbox.speed_control_bandwidth`` of
+    their stored config; one value for every file).
+
+    Raises
+    ------
+    ValueError
+        For a factor below 1 (a cut inside the speed loop's band), files of different
+        bandwidths, or a file whose config holds none.
+    """
+    import h5py
+    from omegaconf import OmegaConf
+
+    if not (isinstance(factor, (int, float)) and not isinstance(factor, bool)
+            and math.isfinite(factor) and factor >= 1):
+        raise ValueError(f"noise_cut_factor = {factor!r}: accepted a number >= 1 (times the "
+                         "speed loop's bandwidth; below it the cut falls inside the loop's "
+                         "band, where the speed control's wander is)")
+    bandwidths = set()
+    for path in [paths] if isinstance(paths, (str, os.PathLike)) else paths:
+        with h5py.File(path, "r") as f:
+            config = OmegaConf.create(f.attrs["config"]) if "config" in f.attrs else None
+        value = None if config is None else OmegaConf.select(
+            config, "gearbox.speed_control_bandwidth")
+        if value is None:
+            raise ValueError(f"{path}: its stored config holds no "
+                             "gearbox.speed_control_bandwidth, which the cut is set on")
+        bandwidths.add(float(value))
+    if len(bandwidths) != 1:
+        raise ValueError(f"the files' speed loops differ ({sorted(bandwidths)} Hz): accepted "
+                         "files of one nominal gearbox")
+    return factor * bandwidths.pop()

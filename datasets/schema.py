@@ -23,6 +23,8 @@ import sim
 from sim import FAULT_KINDS, ParameterError
 from sim.bearings import bearing_fields
 
+from .added_fields import ADDED_AT_THEIR_OLD_VALUE as ADDED_AT_THEIR_OLD_VALUE  # offered here
+from .added_fields import ADDED_TOLERANCES, without_added_fields
 from .encoder_config import build_encoder, in_dataset
 from .encoder_config import encoder_of as encoder_of  # offered here too
 from .presets import PAPER_CASES
@@ -235,8 +237,7 @@ class ToleranceSpace:
                        "damping_ratio", "clearance", "mass", "inertia")
     ABSOLUTE_FIELDS = ("pin_error_radial", "pin_error_tangential", "eccentricity_sun",
                        "eccentricity_planet", "eccentricity_ring")
-    ADDED_FIELDS = ("shaft_stiffness", "speed_loop", "planet_clearance",
-                    "planet_contact_stiffness")
+    ADDED_FIELDS = ADDED_TOLERANCES
     """Relative spreads added after schema 2.0 (drawn after its draws; 0 in its configs)."""
     ABSOLUTE_LIMIT = 1e-4
     """Largest absolute tolerance [m]."""
@@ -391,42 +392,6 @@ class GenerateConfig:
         hash that two configs share when their record i is the same record).
         """
         return fingerprint_of(self.resolved, ignore)
-
-
-ADDED_AT_THEIR_OLD_VALUE = {("effects", "fault_streams"): "list_position",
-                            ("effects", "shaft_kinematics"): False,
-                            ("effects", "ball_spin_slip"): False,
-                            ("effects", "start_phases"): False,
-                            ("gearbox", "bearing_clearances"): [],
-                            ("gearbox", "bearing_contact_stiffnesses"): [],
-                            ("dataset", "tolerances", "grade"): CUSTOM,
-                            **{("dataset", "tolerances", name): 0.0
-                               for name in ToleranceSpace.ADDED_FIELDS}}
-"""Config fields added after files were written, with the value that gives those files'
-records: at that value they leave a config's fingerprint as it was. A key is the field's
-path in the resolved config (its section, any nested mappings, its name)."""
-
-
-def without_added_fields(resolved: dict) -> dict:
-    """``resolved`` less every field of :data:`ADDED_AT_THEIR_OLD_VALUE` that holds its old
-    value (or is absent): the config as a file made before those fields stored it. The
-    mappings on a field's path are copied, ``resolved`` is left as it is."""
-    def drop(values, path, before):
-        if not isinstance(values, dict):
-            return values
-        head, *rest = path
-        if not rest:
-            if head in values and values[head] == before:
-                return {k: v for k, v in values.items() if k != head}
-            return values
-        if head not in values:
-            return values
-        inner = drop(values[head], rest, before)
-        return values if inner is values[head] else {**values, head: inner}
-
-    for path, before in ADDED_AT_THEIR_OLD_VALUE.items():
-        resolved = drop(resolved, path, before)
-    return resolved
 
 
 def fingerprint_of(resolved: dict, ignore: tuple[str, ...] = ()) -> str:

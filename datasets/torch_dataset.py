@@ -87,13 +87,13 @@ import numpy as np
 import torch
 import torch.utils.data
 
-from .features import add_noise, angle_samples, check_snr
+from .features import add_noise, angle_samples, check_snr, vibration_power
 from .measurement import FileEncoder
 from .preprocess import Preprocessor
 from .splits import RecordTable, open_file, read_table
 
 _NOISE_STREAM, _CROP_STREAM, _REFERENCE_NOISE_STREAM = 1, 2, 3
-SNR_ON = ("record", "reference")
+SNR_ON = ("record", "reference", "vibration")
 CONTRIBUTION_LABELS = ("energy", "coherence")
 """The contribution label served: each fault's energy share (schema 2's primary,
 ``labels/contributions``) or the seed paper's coherence share
@@ -148,7 +148,12 @@ class IASDataset(torch.utils.data.Dataset):
         own (the default), or its healthy reference's (``references``, schema-2
         files made with ``dataset.reference``; as measured, with ``measure``): a
         sensor's floor at the record's own unit and condition. Not with
-        ``noise_floor``.
+        ``noise_floor``. ``vibration``: the power of the record's true healthy
+        reference above ``noise_cut_hz`` (:func:`datasets.features.vibration_power`):
+        the healthy gearbox's own vibration, not the speed loop's wander (the schema-2.1
+        benchmark's axis, docs/benchmark/DEFINITION_2_1.md).
+    noise_cut_hz : float, optional
+        With ``snr_on = "vibration"``: the cut [Hz], 0 < cut < fs / 2.
     measure : bool
         Serve the IAS the file's encoder measures of each record
         (:class:`datasets.measurement.FileEncoder`; schema-2 files made with a
@@ -216,7 +221,8 @@ class IASDataset(torch.utils.data.Dataset):
                  scalars=(), record_spectrum: dict | None = None,
                  healthy_reference=None, return_dict: bool = True,
                  snr_on: str = "record", measure: bool = False,
-                 contribution_label: str = "energy", cache_measured: bool = False):
+                 contribution_label: str = "energy", cache_measured: bool = False,
+                 noise_cut_hz: float | None = None):
         snr_db = check_snr(snr_db)
         if contribution_label not in CONTRIBUTION_LABELS:
             raise ValueError(f"contribution_label = {contribution_label!r}: accepted one of "
@@ -224,9 +230,13 @@ class IASDataset(torch.utils.data.Dataset):
         self.contribution_label = contribution_label
         if snr_on not in SNR_ON:
             raise ValueError(f"snr_on = {snr_on!r}: accepted one of {SNR_ON}")
-        if snr_on == "reference" and noise_floor is not None:
-            raise ValueError("snr_on = 'reference' with a noise_floor: accepted one of them "
+        if snr_on != "record" and noise_floor is not None:
+            raise ValueError(f"snr_on = {snr_on!r} with a noise_floor: accepted one of them "
                              "(both set the noise's power)")
+        if (snr_on == "vibration") != (noise_cut_hz is not None):
+            raise ValueError(f"noise_cut_hz = {noise_cut_hz!r} with snr_on = {snr_on!r}: "
+                             "accepted a cut [Hz] with snr_on = 'vibration' only")
+        self.noise_cut_hz = noise_cut_hz
         if not isinstance(measure, bool):
             raise ValueError(f"measure = {measure!r}: accepted true or false")
         if not isinstance(cache_measured, bool):
@@ -253,7 +263,10 @@ class IASDataset(torch.utils.data.Dataset):
             pre.check_conditions(np.column_stack([self.table.input_speed_rpm[self.records],
                                                   self.table.load_torque[self.records]]))
         self.snr_on, self.measure = snr_on, measure
-        for needs, name in ((snr_on == "reference", "snr_on = 'reference'"),
+        if noise_cut_hz is not None and not 0 < noise_cut_hz < self.fs / 2:
+            raise ValueError(f"noise_cut_hz = {noise_cut_hz!r}: accepted 0 < Hz < fs / 2 = "
+                             f"{self.fs / 2:g}")
+        for needs, name in ((snr_on in ("reference", "vibration"), f"snr_on = {snr_on!r}"),
                             (pre.stored_reference, "healthy_reference = stored")):
             lacking = [str(p) for p, has in zip(self.paths, self.table.has_references,
                                                 strict=True) if not has]
@@ -457,6 +470,9 @@ class IASDataset(torch.utils.data.Dataset):
             ref = reference if reference is not None else self._encoded(
                 record, self.read_reference(record), self.table.reference_encoder_seed)
             power = np.mean((ref - ref.mean()) ** 2)
+        elif self.snr_on == "vibration":  # the true reference's, above the cut
+            power = float(vibration_power(self.read_reference(record), self.fs,
+                                          self.noise_cut_hz))
         if reference is not None:  # the same sensor: noise of the record's power
             reference = add_noise(reference, snr, self._rng(record, _REFERENCE_NOISE_STREAM),
                                   np.mean((x - x.mean()) ** 2) if power is None else power)

@@ -56,6 +56,7 @@ import numpy as np
 
 import sim
 
+from .added_fields import without_added_fields
 from .encoder_config import encoder_of
 from .tolerance_grades import grade_values
 
@@ -138,6 +139,19 @@ def _graded(tolerances, gearbox: sim.Gearbox):
     return graded, values.clearance_range
 
 
+def _spread(changes: dict, nominal: dict, tolerances, groups: dict, draws) -> None:
+    """Each parameter of ``groups`` (as :data:`RELATIVE`) at ``nominal * (1 + spread * U)``,
+    one draw of ``draws`` each in order, into ``changes`` (a spread of 0 keeps its draw
+    unused and the nominal value exactly)."""
+    u = iter(draws)
+    for group, parameters in groups.items():
+        spread = getattr(tolerances, group)
+        for section, name in parameters:
+            draw = next(u)
+            if spread:
+                changes[section][name] = getattr(nominal[section], name) * (1.0 + spread * draw)
+
+
 def _perturb(gearbox: sim.Gearbox, bearing: sim.Bearing, tolerances, relative, pins,
              eccentricities, added, planet_clearances, planet_stiffnesses
              ) -> tuple[sim.Gearbox, sim.Bearing]:
@@ -147,14 +161,8 @@ def _perturb(gearbox: sim.Gearbox, bearing: sim.Bearing, tolerances, relative, p
     ``planet_clearances`` and ``planet_stiffnesses`` n_planets U(-1, 1) each."""
     tolerances, clearance_range = _graded(tolerances, gearbox)
     changes = {"gearbox": {}, "bearing": {}}
-    u = iter(relative)
     nominal = {"gearbox": gearbox, "bearing": bearing}
-    for group, parameters in RELATIVE.items():
-        spread = getattr(tolerances, group)
-        for section, name in parameters:
-            draw = next(u)
-            if spread:
-                changes[section][name] = getattr(nominal[section], name) * (1.0 + spread * draw)
+    _spread(changes, nominal, tolerances, RELATIVE, relative)
     n = gearbox.n_planets
     for row, name in enumerate(("pin_error_radial", "pin_error_tangential")):
         value = getattr(tolerances, name)
@@ -187,13 +195,7 @@ def _perturb(gearbox: sim.Gearbox, bearing: sim.Bearing, tolerances, relative, p
             gearbox.eccentricity_ring, gearbox.eccentricity_ring_phase_deg, value * magnitude,
             angle)
     # Schema 2.0's draws end here; what follows was added after it (steps 4 to 6).
-    u = iter(added)
-    for group, parameters in RELATIVE_ADDED.items():
-        spread = getattr(tolerances, group)
-        for section, name in parameters:
-            draw = next(u)
-            if spread:
-                changes[section][name] = getattr(nominal[section], name) * (1.0 + spread * draw)
+    _spread(changes, nominal, tolerances, RELATIVE_ADDED, added)
     unit_bearing = {k: changes["bearing"].get(k, getattr(bearing, k))
                     for k in ("clearance", "contact_stiffness")}
     if clearance_range is not None:
@@ -276,9 +278,8 @@ def unit_family(resolved: dict) -> str:
     differs (records, length, effects): the hash of the nominal gearbox and bearing, the
     dataset seed, ``units`` and ``tolerances``. Splits by unit keep such units whole
     across files. A field added to the config since schema 2.0, at the value that gives
-    schema 2.0's units (``datasets.schema.ADDED_AT_THEIR_OLD_VALUE``), leaves it as it was.
+    schema 2.0's units (``datasets.added_fields.ADDED_AT_THEIR_OLD_VALUE``), leaves it as it was.
     """
-    from .schema import without_added_fields  # schema imports this module
 
     resolved = without_added_fields(resolved)
     ds = resolved.get("dataset") or {}

@@ -21,7 +21,10 @@ noise_seed: 0                # val and test noise use noise_seed + 1, + 2
 noise_on: record             # what the SNRs are set on: record (each record's fluctuation
                              # power) | healthy (the healthy gearbox's at the record's
                              # condition, a sensor's floor: datasets.noise_floor) |
-                             # reference (the record's stored healthy reference's: schema 2)
+                             # reference (the record's stored healthy reference's: schema 2) |
+                             # vibration (that true reference's power above the cut below:
+                             # the gearbox's own vibration, the schema-2.1 benchmark's axis)
+noise_cut_factor: 4.0        # noise_on=vibration: the cut, times gearbox.speed_control_bandwidth (>= 1)
 measured: false              # true: the IAS the file's encoder measures (schema 2,
                              # datasets.measurement), not the true one
 cache_measured: false        # true: keep each record's measured IAS in memory after its

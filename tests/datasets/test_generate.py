@@ -62,6 +62,7 @@ def test_local_pool_gives_the_serial_records(serial_reference, tmp_path):
     assert_same_records(read(summary.output), serial_reference)
 
 
+@pytest.mark.slow  # ~35 s: a local Dask cluster (test_schema2's Dask test stays in the default)
 def test_dask_local_cluster_gives_the_serial_records(serial_reference, tmp_path):
     pytest.importorskip("dask.distributed")
     summary = generate(config(tmp_path, "d.h5", "executor=dask_local", "executor.workers=2"))

@@ -169,6 +169,7 @@ def test_a_disk_full_during_the_assembly_leaves_no_file_and_the_rerun_completes(
     assert_same_records(read(out), reference["records"])
 
 
+@pytest.mark.slow  # ~20 s: a Dask cluster, one of its workers killed
 def test_a_dask_worker_killed_mid_run_loses_nothing(tmp_path):
     distributed = pytest.importorskip("dask.distributed")
     overrides = ("dataset.n_records=8", "executor.batch=1")

@@ -104,10 +104,9 @@ def test_a_record_s_labels_are_those_recomputed_from_its_faults_run_alone(tmp_pa
     its energy shares and interaction, as the generator stores them, equal those
     recomputed here from the compound, each of its faults simulated alone (the fault as
     the case holds it, keyed on its identity) and its healthy twin."""
-    from sim.analysis import fault_energy_shares
-
     from datasets.sampling import draw_record
     from datasets.worker import clear_caches, simulate_record
+    from sim.analysis import fault_energy_shares
 
     cfg = config("dataset=small", "signal.duration=0.2", "signal.settle_time=0.2",
                  "dataset.reference=false", f"dataset.output={tmp_path / 'd.h5'}")

@@ -56,6 +56,7 @@ def test_a_line_rescaled_by_the_fault_is_found_against_the_reference_only(bench)
     assert scores[("distributed_outer", "residual")] < 0.65  # nothing marks it
 
 
+@pytest.mark.slow  # ~20 s: the probe's whole command
 def test_main_reads_the_training_split(bench, tmp_path, capsys):
     path = write_synthetic_dataset(tmp_path / "s.h5", [0, 1, 2, 3] * 10, 900.0, 60.0,
                                    n_samples=8192)

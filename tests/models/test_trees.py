@@ -108,6 +108,7 @@ def test_the_fit_predict_face(data):
         np.testing.assert_array_equal(a, b)  # the same random_state, the same answer
 
 
+@pytest.mark.slow  # ~12 s: fits every point of the grid
 def test_tune_picks_by_validation_exact_match(data):
     train, val = halves(data, seed=2)
     records, labels = Records.from_arrays(data, train), {"kinds": data["kinds"][train]}

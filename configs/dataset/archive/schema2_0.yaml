@@ -17,3 +17,6 @@ dataset:
     speed_loop: 0.0
     planet_clearance: 0.0
     planet_contact_stiffness: 0.0
+
+operating:
+  load_torque: [20.0, 100.0]  # [N m], schema 2.0's and 1's range (schema 2.1: 100-500)
