@@ -136,7 +136,8 @@ def build_data(cfg) -> dict:
         splits = split_records(paths, fractions=tuple(split.fractions), seed=int(split.seed),
                                by=str(split.by), stratify=bool(split.stratify),
                                test_above_rpm=split.test_above_rpm,
-                               val_above_rpm=split.val_above_rpm)
+                               val_above_rpm=split.val_above_rpm,
+                               folds=split.get("folds"), fold=int(split.get("fold", 0)))
     except ValueError as err:
         raise ConfigError(f"data: {err}") from None
     for name in ("train", "val", "test"):

@@ -61,7 +61,7 @@ from datasets.noise_floor import NOISE_ON, NoiseFloor  # noqa: E402
 from datasets.splits import split_records  # noqa: E402
 from datasets.store import load_arrays  # noqa: E402
 from models.base import THRESHOLD_CRITERIA, Records  # noqa: E402
-from models.metrics import evaluate  # noqa: E402
+from models.metrics import evaluate, mcnemar_exact  # noqa: E402
 
 BASELINES_FIT = ("matched", "clean")
 """What the baselines fit on (``--baselines-fit``): noise at each scored SNR, or clean."""
@@ -285,7 +285,7 @@ def drawn_orders(path) -> list[int] | None:
 
 
 def run_split(data, train, test, args, snrs, label, checkpoints=(), val=None, powers=None,
-              on_row=None):
+              on_row=None, predictions=None):
     """Rows of every method on one split; ``checkpoints``: the CNN's (several: an
     ensemble); ``val``: the validation ids of their run, on which ``--cnn-tune-snr``
     re-tunes the CNN's thresholds (``matched``: again at each scored SNR) and its
@@ -294,8 +294,13 @@ def run_split(data, train, test, args, snrs, label, checkpoints=(), val=None, po
     record's own. With ``--baselines-fit matched`` the baselines are fitted again at
     each SNR, on the fit records with noise of another stream than the test's.
     ``on_row``: called with each row as it is scored (the run's results so far are
-    then on disk should it stop)."""
+    then on disk should it stop). ``predictions``: a dict that receives, per method and
+    SNR, its scores and decisions on the test records (``predictions.npz``), the record
+    ids once under ``"<label>/record"``. At each SNR the CNN's row carries McNemar's
+    exact test (:func:`models.metrics.mcnemar_exact`) of its exact match per record
+    against the strongest other method's there (``"paired"``)."""
     rows = []
+    right = {}  # (method, snr) -> each test record exactly right
 
     def power(ids):
         return None if powers is None else powers[ids]
@@ -352,6 +357,13 @@ def run_split(data, train, test, args, snrs, label, checkpoints=(), val=None, po
             scores = evaluate(diagnosis, data["kinds"][test], data["contributions"][test],
                               interaction=(data["interaction"][test]
                                            if "interaction" in data else None))
+            right[name, snr] = np.all(np.asarray(diagnosis.kinds, bool)
+                                      == np.asarray(data["kinds"][test], bool), axis=1)
+            if predictions is not None:
+                predictions[f"{label}/record"] = np.asarray(data["index"][test])
+                key = f"{label}/{name}/{snr:g}"
+                predictions[f"{key}/scores"] = np.asarray(diagnosis.scores, np.float32)
+                predictions[f"{key}/kinds"] = np.asarray(diagnosis.kinds, bool)
             calibration = None
             if name == "cnn" and checkpoints and val is not None and len(val) \
                     and not args.on_validation:
@@ -383,6 +395,14 @@ def run_split(data, train, test, args, snrs, label, checkpoints=(), val=None, po
             print(f"  {label:9s} {name:9s} SNR {snr:>5}: exact {scores['exact_match']:.3f} "
                   f"macro-F1 {scores['macro_f1']:.3f} MAE {scores['contribution_mae']:.3f} "
                   f"{seconds * 1e3:.1f} ms/record", flush=True)
+    for row in rows:  # the CNN against the strongest other method, record by record
+        others = [r for r in rows if r["snr_db"] == row["snr_db"] and r["method"] != "cnn"]
+        if row["method"] != "cnn" or not others:
+            continue
+        best = max(others, key=lambda r: r["exact_match"])
+        row["paired"] = {"against": best["method"], "test": "McNemar, exact",
+                         **mcnemar_exact(right["cnn", row["snr_db"]],
+                                         right[best["method"], row["snr_db"]])}
     return rows
 
 
@@ -502,6 +522,11 @@ def main(argv=None) -> int:
     parser.add_argument("--epochs", type=int, default=30)
     parser.add_argument("--nperseg", type=int, default=1024)
     parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--folds", type=int, default=None,
+                        help="--split-by unit: deal the units into this many folds of test "
+                             "units (every unit tested once, over the folds)")
+    parser.add_argument("--fold", type=int, default=0,
+                        help="with --folds: the fold tested (0 <= fold < folds)")
     parser.add_argument("--no-operating-split", action="store_true")
     parser.add_argument("--operating-split-only", action="store_true",
                         help="score the split by operating condition alone (its methods "
@@ -619,10 +644,17 @@ def main(argv=None) -> int:
     out.mkdir(parents=True, exist_ok=True)
     frac = tuple(args.fractions)
     if split is None:
-        split = split_records(args.data[0], frac, seed=args.seed, by=args.split_by)
+        try:
+            split = split_records(args.data[0], frac, seed=args.seed, by=args.split_by,
+                                  **({} if args.folds is None else
+                                     {"folds": args.folds, "fold": args.fold}))
+        except ValueError as err:
+            print(f"diagnosis: error: --folds: {err}", file=sys.stderr)
+            return 2
     else:
         print(f"splits of the CNN's training run ({Path(args.cnn_checkpoint).parent.parent})")
     rows = []
+    predictions = {}  # every method's scores and decisions on the test records
     sources = {"operating": provenance([args.cnn_operating_checkpoint]
                                        if args.cnn_operating_checkpoint else []),
                "first": provenance([args.cnn_checkpoint, *args.cnn_ensemble_with]
@@ -641,7 +673,7 @@ def main(argv=None) -> int:
         record_cnn = [args.cnn_checkpoint, *args.cnn_ensemble_with] if args.cnn_checkpoint \
             else []
         run_split(data, train, test, args, args.snr, args.split_by, record_cnn, split["val"],
-                  powers, on_row=keep)
+                  powers, on_row=keep, predictions=predictions)
     if not args.no_operating_split and (args.cnn_operating_checkpoint
                                         or not args.on_validation):
         if by_op is None:
@@ -651,10 +683,11 @@ def main(argv=None) -> int:
             operating_cnn = [args.cnn_operating_checkpoint] if args.cnn_operating_checkpoint \
                 else []
             run_split(data, train, test, args, args.snr, "operating", operating_cnn,
-                      by_op["val"], powers, on_row=keep)
+                      by_op["val"], powers, on_row=keep, predictions=predictions)
     text = table(rows)
     (out / "results.md").write_text(text + "\n")
     (out / "results.json").write_text(json.dumps(rows, indent=1, default=str))
+    np.savez_compressed(out / "predictions.npz", **predictions)
     figure(rows, out / "accuracy_vs_snr.png")
     print("\n" + text)
     print(f"\ntable: {out / 'results.md'}, {out / 'results.json'}; "

@@ -313,34 +313,63 @@ def _split_by_record(table: RecordTable, frac, rng, stratify: bool) -> dict:
             np.zeros(0, np.int64) for name, v in out.items()}
 
 
-def _split_by_unit(table: RecordTable, frac, rng, stratify: bool) -> dict:
-    """Whole units to splits, greedily: see :func:`split_records`."""
+def _unit_counts(table: RecordTable):
+    """Each unit group's records and records per class, and each record's group."""
     groups, inverse = np.unique(table.unit_group, return_inverse=True)
     sizes = np.bincount(inverse, minlength=groups.size)
     classes, cls = np.unique(table.class_id, return_inverse=True)
     counts = np.zeros((groups.size, classes.size), np.int64)
     np.add.at(counts, (inverse, cls), 1)
-    n = table.n_records
-    target = n * frac                                      # records per split
-    class_target = counts.sum(0)[None, :] * frac[:, None]  # (3, n_classes)
-    assigned = np.zeros(3)
-    class_assigned = np.zeros((3, classes.size))
+    return sizes, counts, inverse
+
+
+def _assign_units(sizes, counts, frac, rng, stratify: bool) -> np.ndarray:
+    """The part (of ``len(frac)``) each unit goes to, greedily: see :func:`split_records`."""
+    target = sizes.sum() * frac                              # records per part
+    class_target = counts.sum(0)[None, :] * frac[:, None]  # (parts, n_classes)
+    assigned = np.zeros(frac.size)
+    class_assigned = np.zeros((frac.size, counts.shape[1]))
     weight = 1.0 if stratify else 0.0
-    # Largest units first (ties in a seeded random order), each to the split whose
+    # Largest units first (ties in a seeded random order), each to the part whose
     # squared shortfalls it reduces most: records first, classes beside them.
-    order = np.lexsort((rng.permutation(groups.size), -sizes))
-    split_of = np.empty(groups.size, np.int64)
+    order = np.lexsort((rng.permutation(sizes.size), -sizes))
+    part_of = np.empty(sizes.size, np.int64)
     for g in order:
         cost = ((assigned + sizes[g] - target) ** 2 - (assigned - target) ** 2
                 + weight * (((class_assigned + counts[g] - class_target) ** 2
                              - (class_assigned - class_target) ** 2).sum(1)))
         cost[frac == 0] = np.inf
         s = int(np.argmin(cost))
-        split_of[g] = s
+        part_of[g] = s
         assigned[s] += sizes[g]
         class_assigned[s] += counts[g]
-    ids = np.arange(n, dtype=np.int64)
-    record_split = split_of[inverse]
+    return part_of
+
+
+def _split_by_unit(table: RecordTable, frac, rng, stratify: bool) -> dict:
+    """Whole units to splits, greedily: see :func:`split_records`."""
+    sizes, counts, inverse = _unit_counts(table)
+    record_split = _assign_units(sizes, counts, frac, rng, stratify)[inverse]
+    ids = np.arange(table.n_records, dtype=np.int64)
+    return {name: ids[record_split == k] for k, name in enumerate(SPLITS)}
+
+
+def _unit_fold(table: RecordTable, frac, seed: int, stratify: bool, folds: int,
+               fold: int) -> dict:
+    """Fold ``fold`` of ``folds``: its dealt units in test, the others split between
+    train and val in the shares ``frac[:2]`` (see :func:`split_records`)."""
+    sizes, counts, inverse = _unit_counts(table)
+    if not 2 <= folds <= sizes.size:
+        raise ValueError(f"folds = {folds!r}: accepted 2 <= folds <= the {sizes.size} units")
+    deal = _assign_units(sizes, counts, np.full(folds, 1.0 / folds),
+                         np.random.default_rng(np.random.SeedSequence(seed)), stratify)
+    rest = np.flatnonzero(deal != fold)
+    shares = np.array([frac[0], frac[1], 0.0]) / (frac[0] + frac[1])
+    part = np.full(sizes.size, 2, np.int64)  # the fold's own units: test
+    part[rest] = _assign_units(sizes[rest], counts[rest], shares, np.random.default_rng(
+        np.random.SeedSequence(seed, spawn_key=(fold,))), stratify)
+    record_split = part[inverse]
+    ids = np.arange(table.n_records, dtype=np.int64)
     return {name: ids[record_split == k] for k, name in enumerate(SPLITS)}
 
 
@@ -379,7 +408,8 @@ def _split_by_operating(table: RecordTable, frac, test_above_rpm, val_above_rpm)
 def split_records(path_or_paths, fractions=(0.7, 0.15, 0.15), seed: int = 0,
                   by: str = "record", *, stratify: bool = True,
                   test_above_rpm: float | None = None,
-                  val_above_rpm: float | None = None) -> dict[str, np.ndarray]:
+                  val_above_rpm: float | None = None, folds: int | None = None,
+                  fold: int = 0) -> dict[str, np.ndarray]:
     """Split the records of one or more files into train, val and test.
 
     Parameters
@@ -435,6 +465,16 @@ def split_records(path_or_paths, fractions=(0.7, 0.15, 0.15), seed: int = 0,
     test_above_rpm : float, optional
         ``by="operating"`` only: an explicit threshold [rpm]; test holds the
         records with input speed > it.
+    folds, fold : int, optional
+        ``by="unit"`` only: the units are dealt, as above (largest first, each to the
+        part it balances best, records and classes), into ``folds`` parts of about
+        ``1 / folds`` of the records each, and fold ``fold`` (``0 <= fold < folds``)
+        tests its part's units; the other units are split between train and val in the
+        shares ``fractions[0] : fractions[1]`` (``fractions[2]`` is not used). Every
+        unit is in exactly one fold's test, so the folds' test units are disjoint and
+        together every unit, and their spread over folds includes the spread from unit
+        to unit. Without ``folds`` the test units depend on ``seed`` only through ties
+        of equal size.
     val_above_rpm : float, optional
         ``by="operating"`` only: val holds the records with input speed
         > it and not in test. When not given, the val band is chosen from
@@ -470,7 +510,17 @@ def split_records(path_or_paths, fractions=(0.7, 0.15, 0.15), seed: int = 0,
             and not val_above_rpm < test_above_rpm:
         raise ValueError(f"val_above_rpm = {val_above_rpm!r}: accepted < test_above_rpm = "
                          f"{test_above_rpm!r}")
+    if folds is not None:
+        if by != "unit":
+            raise ValueError(f"folds = {folds!r} applies only to by='unit'")
+        if isinstance(folds, bool) or not isinstance(folds, (int, np.integer)) \
+                or isinstance(fold, bool) or not isinstance(fold, (int, np.integer)) \
+                or not 0 <= fold < folds:
+            raise ValueError(f"fold = {fold!r} of folds = {folds!r}: accepted integers "
+                             "0 <= fold < folds")
     table = read_table(path_or_paths)
+    if folds is not None:
+        return _unit_fold(table, frac, seed, stratify, int(folds), int(fold))
     if by == "record":
         rng = np.random.default_rng(np.random.SeedSequence(seed))
         return _split_by_record(table, frac, rng, stratify)

@@ -120,3 +120,29 @@ def evaluate(diagnosis: Diagnosis, kinds_true, contributions_true=None,
         out["by_interaction"] = {name: {"records": int(rows.sum()), "contribution_mae":
                                         mae(rows)} for name, rows in groups}
     return out
+
+
+def mcnemar_exact(right_a, right_b) -> dict:
+    """McNemar's exact test of two classifiers scored on the same records.
+
+    ``right_a``, ``right_b``: (n,) whether each classifier got each record right (the
+    exact match). Only the discordant records inform the test: ``a_only`` (a right, b
+    wrong) and ``b_only``; under the hypothesis that both are as often right, a_only is
+    binomial(a_only + b_only, 1/2), and the two-sided p-value is
+    :func:`scipy.stats.binomtest`'s. With no discordant record the p-value is 1.
+
+    Returns
+    -------
+    dict
+        ``a_only``, ``b_only`` (int) and ``p_value`` (float).
+    """
+    import scipy.stats
+
+    a, b = np.asarray(right_a, bool), np.asarray(right_b, bool)
+    if a.shape != b.shape or a.ndim != 1:
+        raise ValueError(f"right_a {a.shape} and right_b {b.shape}: accepted two (n,) arrays "
+                         "of the same records")
+    a_only, b_only = int(np.sum(a & ~b)), int(np.sum(~a & b))
+    p = 1.0 if a_only + b_only == 0 else float(
+        scipy.stats.binomtest(a_only, a_only + b_only, 0.5).pvalue)
+    return {"a_only": a_only, "b_only": b_only, "p_value": p}

@@ -100,8 +100,13 @@ def test_the_dataset_recipes_select_their_operating_ranges():
         cfg = compose_app("generate", f"dataset={name}")
         assert list(cfg.operating.input_speed_rpm) == rpm
         assert cfg.dataset.name == name
-    assert plain(compose_app("generate", "dataset=benchmark", "operating=range_default")
-                 ["operating"]) == plain(compose_app("generate")["operating"])
+    # The archived (schema-1 and 2.0) datasets keep their 20-100 N m whatever the group;
+    # schema 2.1's default draws 100-500 N m.
+    archived = plain(compose_app("generate", "dataset=benchmark", "operating=range_default")
+                     ["operating"])
+    assert archived == {**plain(compose_app("generate")["operating"]),
+                        "load_torque": [20.0, 100.0]}
+    assert list(compose_app("generate").operating.load_torque) == [100.0, 500.0]
 
 
 def test_the_recipe_of_record_reads_whole_records_in_the_order_domain():
@@ -183,6 +188,13 @@ def test_the_published_schema2_checkpoint_is_the_recipe_of_record():
     assert "optimizer" not in state
     recipe = OmegaConf.to_container(compose_app("train", "experiment=benchmark_schema2"),
                                     resolve=True)
+    # Fields added to the data config since, at the values that change nothing there.
+    added = {"noise_cut_factor": 4.0}
+    added_split = {"folds": None, "fold": 0}
+    for name, value in added.items():
+        assert recipe["data"].pop(name) == value
+    for name, value in added_split.items():
+        assert recipe["data"]["split"].pop(name) == value
     for section in ("data", "model", "optimizer", "seed"):
         assert state["config"][section] == recipe[section], section
     splits = json.loads((PUBLISHED / "splits.json").read_text())

@@ -9,6 +9,8 @@ split:
   stratify: true
   test_above_rpm: null       # by=operating only: explicit speed thresholds [rpm]
   val_above_rpm: null
+  folds: null                # by=unit only: deal the units into this many folds of test units
+  fold: 0                    # the fold tested (0 <= fold < folds); the others train and validate
 length: null                 # crop each record to this many samples; null: the whole record
 crop_train: random           # where training crops are taken: random | center (val/test: center)
 window: null                 # cut into windows of this many samples (scores averaged per record)

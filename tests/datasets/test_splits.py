@@ -260,3 +260,47 @@ def test_a_reference_equal_to_a_test_record_is_refused():
     leaked[1] = signals[3]
     with pytest.raises(ValueError, match=r"1 test record\(s\) \(103\) are exact copies"):
         refuse_shared_references(leaked, signals, rows=np.arange(100, 105))
+
+
+# --- folds over units (issue 38) ------------------------------------------------------------
+
+def _distinct_units(synthetic_dataset, name="folds_units.h5"):
+    """20 units of 3 to 22 records, no two of one size, as a large dataset's units are."""
+    rng = np.random.default_rng(7)
+    unit = rng.permutation(np.repeat(np.arange(20), np.arange(3, 23)))
+    return synthetic_dataset(name, rng.choice([0, 1, 6, 8], unit.size), n_samples=16,
+                             unit=unit, unit_family="distinct")
+
+
+def test_the_folds_test_every_unit_once_and_split_the_rest_whole(synthetic_dataset):
+    path = _distinct_units(synthetic_dataset)
+    table = read_table(path)
+    folds = [split_records(path, (0.8, 0.1, 0.1), seed=3, by="unit", folds=5, fold=k)
+             for k in range(5)]
+    tested = [set(table.unit[f["test"]].tolist()) for f in folds]
+    assert all(a.isdisjoint(b) for i, a in enumerate(tested) for b in tested[i + 1:])
+    assert set().union(*tested) == set(range(20))  # every unit tested exactly once
+    n = table.n_records
+    for f in folds:
+        assert_partition(f, n)
+        sides = [set(table.unit[f[name]].tolist()) for name in SPLITS]
+        assert all(a.isdisjoint(b) for i, a in enumerate(sides) for b in sides[i + 1:])
+        assert abs(f["test"].size - n / 5) <= 22  # within one unit's size of a fifth
+        rest = n - f["test"].size
+        assert abs(f["val"].size - rest / 9) <= 22  # val : train = 0.1 : 0.8
+    # the same fold again: the same split; another seed deals the units otherwise
+    again = split_records(path, (0.8, 0.1, 0.1), seed=3, by="unit", folds=5, fold=2)
+    assert all(np.array_equal(again[k], folds[2][k]) for k in SPLITS)
+
+
+@pytest.mark.parametrize(("kwargs", "match"), [
+    ({"by": "record", "folds": 5}, "folds = 5 applies only to by='unit'"),
+    ({"by": "unit", "folds": 5, "fold": 5}, "fold = 5 of folds = 5: accepted integers"),
+    ({"by": "unit", "folds": 5, "fold": -1}, "fold = -1 of folds = 5"),
+    ({"by": "unit", "folds": 21}, r"folds = 21: accepted 2 <= folds <= the 20 units"),
+    ({"by": "unit", "folds": 1}, r"folds = 1: accepted 2 <= folds"),
+])
+def test_bad_folds_are_refused(synthetic_dataset, kwargs, match):
+    path = _distinct_units(synthetic_dataset, "folds_bad.h5")
+    with pytest.raises(ValueError, match=match):
+        split_records(path, (0.8, 0.1, 0.1), **kwargs)

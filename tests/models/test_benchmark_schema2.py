@@ -68,6 +68,23 @@ def test_the_schema_2_benchmark_runs_with_every_method(schema2_dataset, tmp_path
     with h5py.File(schema2_dataset, "r") as f:
         truth = f["labels/kinds"][test_ids]
     assert sorted(scored) == sorted(r["snr_db"] for r in cnn)
+    # Every method's per-record outputs, and the CNN's paired test against the strongest
+    # other method, recomputed from them.
+    saved = np.load(out / "predictions.npz")
+    np.testing.assert_array_equal(np.sort(saved["unit/record"]), test_ids)
+    order = np.argsort(np.argsort(saved["unit/record"]))
+    for row in cnn:
+        snr = f"{row['snr_db']:g}"
+        paired = row["paired"]
+        rivals = [r for r in rows if r["snr_db"] == row["snr_db"] and r["method"] != "cnn"]
+        assert paired["against"] == max(rivals, key=lambda r: r["exact_match"])["method"]
+        mine, theirs = (np.all(saved[f"unit/{m}/{snr}/kinds"] == truth[order], axis=1)
+                        for m in ("cnn", paired["against"]))
+        assert mine.mean() == pytest.approx(row["exact_match"])
+        assert (paired["a_only"], paired["b_only"]) == (int(np.sum(mine & ~theirs)),
+                                                        int(np.sum(~mine & theirs)))
+        assert 0.0 < paired["p_value"] <= 1.0
+        assert saved[f"unit/cnn/{snr}/scores"].shape == (len(test_ids), 6)
     for row in cnn:  # a temperature fitted on validation, the ECE before and after
         report = row["calibration"]
         p, y = np.asarray(scored[row["snr_db"]][0], float), scored[row["snr_db"]][1]
