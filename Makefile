@@ -3,6 +3,7 @@
 # one configs/experiment/*.yaml overlay (experiment=...), a dataset one configs/dataset/*.yaml.
 PYTHON ?= python3
 VENV ?= .venv
+TEST_WORKERS ?= 2
 BIN := $(VENV)/bin
 # The CPU build of torch on this project's machines; override for CUDA, e.g.
 # make test TORCH_SPEC="torch==2.13.0 --index-url https://download.pytorch.org/whl/cu126"
@@ -47,11 +48,11 @@ demo-sim: env  ## simulate one compound fault: IAS record + figure (outputs/demo
 	$(BIN)/python -m sim 'faults=[localized_outer,distributed_inner]' signal.duration=4 \
 		hydra.run.dir=outputs/demo/sim
 
-test: env  ## the default test suite (what CI runs)
-	$(BIN)/pytest -q
+test: env  ## the default test suite (what CI runs), on TEST_WORKERS processes (pytest-xdist)
+	$(BIN)/pytest -q -n $(TEST_WORKERS)
 
 test-slow: env  ## the long checks only
-	$(BIN)/pytest -q -m slow
+	$(BIN)/pytest -q -n $(TEST_WORKERS) -m slow
 
 lint: env  ## ruff
 	$(BIN)/ruff check .
