@@ -1,0 +1,14 @@
+# What the schema-2.1 benchmark's methods read (docs/benchmark/DEFINITION_2_1.md): the
+# schema-2 benchmark's inputs on dataset=benchmark_schema2_1's records, the SNR set on the
+# healthy gearbox's vibration (noise_on: vibration, above 4 x the speed loop's bandwidth),
+# the split by unit in 5 folds of disjoint test units (data.split.fold=0..4).
+defaults:
+  - benchmark_schema2
+  - _self_
+paths: [data/benchmark_schema2_1.h5]
+noise_on: vibration
+noise_cut_factor: 4.0
+split:
+  by: unit
+  folds: 5
+  fold: 0
