@@ -9,10 +9,11 @@ in turns, ``--repeats`` times (medians of CPU time, one process): the ideal kern
 model's arithmetic through the effects kernel's code), and the effects kernel with every
 effect on (``benchmarks/sim_speed.py``'s ``EVERY_EFFECT`` on its ``UNIT``).
 
-Result (2026-12-24, the 2-core machine, another job beside it): the effects kernel with
-every switch off costs 1.61 times the ideal kernel, with every effect on 1.605 times: the
-effects' own arithmetic is nearly free, and the gap is the effects kernel's code
-structure or entry, not what it computes.
+Result (2026-12-24, the 2-core machine): the effects kernel with every switch off cost
+1.61 times the ideal kernel, with every effect on 1.605 times: the effects' own
+arithmetic was nearly free, and the gap was entering the kernel, its reference counting
+of the arrays it unpacks. Compiled without it (``_nrt=False``, sim/rhs.py): 1.06 and
+1.17-1.21 times.
 """
 
 from __future__ import annotations

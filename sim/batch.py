@@ -193,7 +193,7 @@ SCRATCH_ROWS = 26
 """Rows of :func:`batch_accelerations`' per-record scratch (one vector each)."""
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, _nrt=False)  # no reference counting: see sim.rhs.accelerations
 def batch_accelerations(t, Q, V, A, WT, X, force, masses, k_ptr, k_idx, k_val, c_ptr,
                         c_idx, c_val, m_idx, m_coef, m_k, m_c, m_phase, m_fourier, m_rate,
                         b_index, b_params, faults, fault_start, fault_ball, on_planet, fx):

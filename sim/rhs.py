@@ -325,7 +325,11 @@ def fault_deflections_per_ball(faults, fault_start, fault_ball, b, planet, offse
             w[b, 0] -= faults[b, f, 6] * depth
 
 
-@numba.njit(cache=True)
+# _nrt=False: the kernel allocates nothing, so it needs none of numba's reference counting,
+# and without it a call no longer increfs and decrefs each array it unpacks from ``fx``
+# (an atomic operation each): that cost the effects kernel 1.6 times the ideal kernel's
+# time with every effect off (experiments/effects_kernel_entry.py), 1.06 times without.
+@numba.njit(cache=True, _nrt=False)
 def accelerations(t, q, v, a, k_ptr, k_idx, k_val, c_ptr, c_idx, c_val, force, masses, m_idx,
                   m_coef, m_k, m_c, m_phase, m_fourier, m_rate, b_index, b_params, faults, work,
                   fx):
