@@ -183,14 +183,24 @@ def provenance(checkpoints=()) -> dict:
             "splits": {name(q): sha256(q) for q in runs}}
 
 
-def fit_and_score(split: dict, on_validation: bool = False) -> tuple[np.ndarray, np.ndarray]:
+FIT_ON = ("train+val", "train")
+"""``--baselines-fit-on``: what the baselines fit on, beside the test split."""
+
+
+def fit_and_score(split: dict, on_validation: bool = False, fit_on: str = "train+val"
+                  ) -> tuple[np.ndarray, np.ndarray]:
     """The records the baselines fit on and those every method is scored on.
 
-    The test split, with the baselines fitted on training and validation; or,
-    ``on_validation``, the validation split, fitted on training alone.
+    The test split, with the baselines fitted on training and validation (``fit_on``
+    ``"train+val"``, schema 2.0's benchmark) or on training alone (``"train"``, the
+    schema-2.1 benchmark's: the speeds the CNN trains on, so that in the split by
+    operating condition no method fits at the validation speed); or, ``on_validation``,
+    the validation split, fitted on training alone.
     """
-    if on_validation:
-        return split["train"], split["val"]
+    if fit_on not in FIT_ON:
+        raise ValueError(f"fit_on = {fit_on!r}: accepted one of {FIT_ON}")
+    if on_validation or fit_on == "train":
+        return split["train"], split["val"] if on_validation else split["test"]
     return np.concatenate([split["train"], split["val"]]), split["test"]
 
 
@@ -522,6 +532,11 @@ def main(argv=None) -> int:
     parser.add_argument("--epochs", type=int, default=30)
     parser.add_argument("--nperseg", type=int, default=1024)
     parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--baselines-fit-on", choices=FIT_ON, default="train+val",
+                        help="what the baselines fit on: training and validation (schema "
+                             "2.0's benchmark), or training alone (the schema-2.1 "
+                             "benchmark's: the CNN's training speeds in the split by "
+                             "operating condition)")
     parser.add_argument("--folds", type=int, default=None,
                         help="--split-by unit: deal the units into this many folds of test "
                              "units (every unit tested once, over the folds)")
@@ -667,7 +682,7 @@ def main(argv=None) -> int:
         (out / "results.json").write_text(json.dumps(rows, indent=1, default=str))
 
     if (args.cnn_checkpoint or not args.on_validation) and not args.operating_split_only:
-        train, test = fit_and_score(split, args.on_validation)
+        train, test = fit_and_score(split, args.on_validation, args.baselines_fit_on)
         print(f"{len(data['index'])} records: {len(train)} train, {len(test)} "
               f"{'validation' if args.on_validation else 'test'}")
         record_cnn = [args.cnn_checkpoint, *args.cnn_ensemble_with] if args.cnn_checkpoint \
@@ -678,7 +693,7 @@ def main(argv=None) -> int:
                                         or not args.on_validation):
         if by_op is None:
             by_op = split_records(args.data[0], frac, seed=args.seed, by="operating")
-        train, test = fit_and_score(by_op, args.on_validation)
+        train, test = fit_and_score(by_op, args.on_validation, args.baselines_fit_on)
         if len(test):
             operating_cnn = [args.cnn_operating_checkpoint] if args.cnn_operating_checkpoint \
                 else []

@@ -101,6 +101,12 @@ def test_validation_scoring_fits_on_training_alone_and_needs_a_checkpoint(tmp_pa
     fit, score = bench.fit_and_score(split, on_validation=True)
     np.testing.assert_array_equal(fit, [0, 2, 3, 5])
     np.testing.assert_array_equal(score, [4])
+    # the schema-2.1 benchmark's: the baselines fit where the CNN trains, scored on test
+    fit, score = bench.fit_and_score(split, fit_on="train")
+    np.testing.assert_array_equal(fit, [0, 2, 3, 5])
+    np.testing.assert_array_equal(score, [1, 6])
+    with pytest.raises(ValueError, match="fit_on = 'val': accepted one of"):
+        bench.fit_and_score(split, fit_on="val")
     with pytest.raises(SystemExit):
         bench.main(["--data", str(tmp_path / "d.h5"), "--on-validation"])
     assert "--on-validation" in capsys.readouterr().err
