@@ -250,7 +250,9 @@ def methods(case, args, checkpoints=(), references: bool = False, orders=None):
              "coherence": lambda: CoherenceDiagnoser(
                  case, nperseg=args.nperseg, threshold=args.threshold, orders=orders,
                  record_references=references),
-             "envelope": lambda: EnvelopeDiagnoser(case, threshold=args.threshold),
+             "envelope": lambda: EnvelopeDiagnoser(
+                 case, threshold=args.threshold,
+                 reference=references and args.envelope_reference),
              "trees": lambda: TreeDiagnoser(case, threshold=args.threshold,
                                             reference=references, random_state=args.seed)}
     return {name: build[name]() for name in args.methods}
@@ -532,6 +534,10 @@ def main(argv=None) -> int:
     parser.add_argument("--epochs", type=int, default=30)
     parser.add_argument("--nperseg", type=int, default=1024)
     parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--envelope-reference", action="store_true",
+                        help="the envelope baseline reads each record against its healthy "
+                             "reference too, where the file holds references (the "
+                             "schema-2.1 benchmark's)")
     parser.add_argument("--baselines-fit-on", choices=FIT_ON, default="train+val",
                         help="what the baselines fit on: training and validation (schema "
                              "2.0's benchmark), or training alone (the schema-2.1 "

@@ -110,17 +110,39 @@ class EnvelopeDiagnoser:
     threshold : {"f1", "accuracy"}
         What each kind's threshold maximises on the training split
         (:func:`models.base.best_threshold`).
+    reference : bool
+        Read each record against its healthy reference (``records.references``, schema-2
+        files): each kind's summaries of the record beside their change from the
+        reference's, as a classical alarm is set against its machine's healthy baseline.
     """
 
     def __init__(self, case: sim.Case, harmonics: int = 5, C: float = 0.3,
-                 threshold: str = "f1"):
+                 threshold: str = "f1", reference: bool = False):
         check_criterion(threshold)
+        if not isinstance(reference, bool):
+            raise ValueError(f"reference = {reference!r}: accepted true or false")
         self.case = case
         self.harmonics = harmonics
         self.C = C
         self.threshold = threshold
+        self.reference = reference
 
     def _features(self, records: Records):
+        per_kind, excess = self._summaries(records)
+        if not self.reference:
+            return per_kind, excess
+        if records.references is None:
+            raise ValueError("EnvelopeDiagnoser(reference=True) needs records.references, "
+                             "each record's healthy reference: load a schema-2 file made "
+                             "with dataset.reference=true with its references, or pass "
+                             "reference=False")
+        baseline, _ = self._summaries(Records(records.references, records.fs,
+                                              records.operating, None))
+        return [np.column_stack([x, x - b]) for x, b in zip(per_kind, baseline,
+                                                            strict=True)], excess
+
+    def _summaries(self, records: Records):
+        """Each kind's summaries of the records' families, and their excess powers."""
         feats = family_features(records, self.case, self.harmonics)
         per_kind = []
         for kind in FAULT_KINDS:

@@ -173,3 +173,28 @@ def test_records_keep_their_references(data):
     without = {k: v for k, v in data.items() if k != "references"}
     assert Records.from_arrays(without, [0, 1]).references is None
     assert Records(data["signals"][:2], data["fs"]).subset([1]).references is None
+
+
+def test_the_envelope_baseline_reads_each_record_against_its_reference(independent):
+    """EnvelopeDiagnoser(reference=True): each kind's summaries beside their change from
+    the record's reference (a healthy record's change is the sensor noise only), and it
+    still beats chance; records without references are refused."""
+    from models.classical.envelope import EnvelopeDiagnoser
+
+    data = independent
+    train, test = halves(data)
+    plain = EnvelopeDiagnoser(data["base_case"], threshold="accuracy")
+    against = EnvelopeDiagnoser(data["base_case"], threshold="accuracy", reference=True)
+    records = Records.from_arrays(data, test)
+    alone, _ = plain._features(records)
+    both, _ = against._features(records)
+    for a, b in zip(alone, both, strict=True):
+        assert b.shape[1] == 2 * a.shape[1]
+        np.testing.assert_array_equal(b[:, :a.shape[1]], a)
+    against.fit(Records.from_arrays(data, train), {"kinds": data["kinds"][train]})
+    result = evaluate(against.predict(records), data["kinds"][test])
+    classes, counts = np.unique(data["class_id"][train], return_counts=True)
+    chance = float(np.mean(data["class_id"][test] == classes[np.argmax(counts)]))
+    assert result["exact_match"] > chance + 0.1, (result, chance)
+    with pytest.raises(ValueError, match=r"reference=True\) needs records.references"):
+        against.predict(Records(records.signals, records.fs, records.operating, None))
