@@ -20,8 +20,9 @@ to -26.2 over the four conditions), below the grid's -20 dB. Its line errors dom
 (without them +3.1 dB; ten times them -43.2 dB): a unit's line errors repeat every
 revolution, so they are a pattern at every carrier order up to the line count, the same
 in the unit's reference, not white noise. The counter's clock changes nothing (10-100
-MHz within 0.2 dB); jitter counts from 500 ns (-33.7 dB); 256 lines give -8.5 dB, since
-the measured IAS then lacks what the lines are too coarse to resolve.
+MHz within 0.2 dB); jitter counts from 500 ns (-33.7 dB); fewer lines, less noise (256:
+-8.5 dB, 1024: -20.1 dB), a line error of a fixed angle being a smaller share of a coarser
+line's interval.
 """
 
 from __future__ import annotations
