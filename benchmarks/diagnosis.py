@@ -376,11 +376,15 @@ def run_split(data, train, test, args, snrs, label, checkpoints=(), val=None, po
                 key = f"{label}/{name}/{snr:g}"
                 predictions[f"{key}/scores"] = np.asarray(diagnosis.scores, np.float32)
                 predictions[f"{key}/kinds"] = np.asarray(diagnosis.kinds, bool)
-            calibration = None
+            calibration = check = None
             if name == "cnn" and checkpoints and val is not None and len(val) \
                     and not args.on_validation:
                 calibration = calibrated(scores_of_validation(method, snr), data, val,
                                          test, diagnosis, snr, args, label)
+                if len(val) >= 2:  # the criterion, confirmed on validation alone
+                    units = data["unit"][val] if "unit" in data else np.asarray(val)
+                    check = threshold_check(scores_of_validation(method, snr),
+                                            data["kinds"][val], units, args.seed)
             rows.append({"split": label, "method": name, "snr_db": snr,
                          "noise_on": args.noise_on,
                          "fit_snr_db": (None if name == "cnn" and checkpoints
@@ -401,6 +405,7 @@ def run_split(data, train, test, args, snrs, label, checkpoints=(), val=None, po
                          "thresholds_tuned_snr_db": tuned_at if name == "cnn" else None,
                          "cnn_networks": max(len(checkpoints), 1) if name == "cnn" else None,
                          "calibration": calibration,
+                         "threshold_check": check,
                          "per_kind": scores["per_kind"]})
             if on_row is not None:
                 on_row(rows[-1])
@@ -446,6 +451,42 @@ def calibrated(val_scores, data, val, test, diagnosis, snr, args, label) -> dict
           f"{report['ece']['after']:.3f} at T = {report['temperature']:.3g} (fitted on "
           f"{len(val)} validation records)", flush=True)
     return report
+
+
+def threshold_check(val_scores, val_kinds, val_units, seed: int = 0) -> dict:
+    """The threshold criterion confirmed on validation alone: each criterion's thresholds
+    (:func:`models.learned.training.tuned_thresholds`) fitted on one half of the
+    validation records and scored (exact match) on the other half, and the other way
+    round; the halves split by unit (each unit's records on one side), so that neither
+    half's thresholds see the other's units.
+
+    Returns
+    -------
+    dict
+        ``exact_match``: criterion -> the held-out exact match, the two halves' mean;
+        ``best``: the criterion that scores higher (the first of ``accuracy``, ``f1``
+        on a tie); ``halves``: the two halves' record counts.
+    """
+    from models.learned.training import tuned_thresholds
+
+    scores, kinds = np.asarray(val_scores), np.asarray(val_kinds, bool)
+    units = np.unique(val_units)
+    rng = np.random.default_rng(np.random.SeedSequence(seed))
+    first = np.isin(val_units, rng.permutation(units)[: units.size // 2])
+    halves = (first, ~first)
+    if units.size < 2:  # one unit: halves of its records
+        first = rng.permutation(len(scores)) < len(scores) // 2
+        halves = (first, ~first)
+    out = {}
+    for criterion in ("accuracy", "f1"):
+        held_out = []
+        for fit, score in (halves, halves[::-1]):
+            t = tuned_thresholds(scores[fit], kinds[fit], criterion)
+            held_out.append(float(np.mean(np.all((scores[score] > t) == kinds[score],
+                                                 axis=1))))
+        out[criterion] = float(np.mean(held_out))
+    return {"exact_match": out, "best": max(out, key=out.get),
+            "halves": [int(halves[0].sum()), int(halves[1].sum())]}
 
 
 def threshold_criterion(name, checkpoints, tune_on, args) -> str:

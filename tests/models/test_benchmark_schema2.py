@@ -84,6 +84,10 @@ def test_the_schema_2_benchmark_runs_with_every_method(schema2_dataset, tmp_path
         assert (paired["a_only"], paired["b_only"]) == (int(np.sum(mine & ~theirs)),
                                                         int(np.sum(~mine & theirs)))
         assert 0.0 < paired["p_value"] <= 1.0
+        check = row["threshold_check"]
+        assert set(check["exact_match"]) == {"accuracy", "f1"} and check["best"] in ("accuracy",
+                                                                                      "f1")
+        assert all(0.0 <= v <= 1.0 for v in check["exact_match"].values())
         assert saved[f"unit/cnn/{snr}/scores"].shape == (len(test_ids), 6)
     for row in cnn:  # a temperature fitted on validation, the ECE before and after
         report = row["calibration"]

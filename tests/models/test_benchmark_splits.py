@@ -328,3 +328,21 @@ def test_operating_split_only_refuses_the_first_splits_options(tmp_path, capsys)
         with pytest.raises(SystemExit):  # refused before the data is read
             bench.main(["--data", str(tmp_path / "d.h5"), "--operating-split-only", *extra])
         assert "--operating-split-only: accepted without" in capsys.readouterr().err
+
+
+def test_the_threshold_criterion_is_checked_on_halves_of_validation_split_by_unit():
+    bench = load_benchmark("diagnosis")
+    rng = np.random.default_rng(0)
+    n = 200
+    kinds = rng.random((n, 6)) < 0.2
+    # the scores tell the truth apart, with noise: any sensible threshold works
+    scores = np.clip(kinds * 0.6 + 0.2 + 0.15 * rng.standard_normal((n, 6)), 0, 1)
+    units = np.repeat(np.arange(10), 20)
+    out = bench.threshold_check(scores, kinds, units, seed=1)
+    assert sum(out["halves"]) == n and out["halves"][0] == 100  # 5 units a side
+    assert out["best"] in ("accuracy", "f1")
+    for value in out["exact_match"].values():
+        assert 0.5 < value <= 1.0
+    # accuracy-best thresholds score the exact match no worse on average here, where
+    # F1-best ones trade precision for recall on rare kinds
+    assert out["exact_match"]["accuracy"] >= out["exact_match"]["f1"] - 0.05
