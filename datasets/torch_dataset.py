@@ -237,6 +237,7 @@ class IASDataset(torch.utils.data.Dataset):
             raise ValueError(f"noise_cut_hz = {noise_cut_hz!r} with snr_on = {snr_on!r}: "
                              "accepted a cut [Hz] with snr_on = 'vibration' only")
         self.noise_cut_hz = noise_cut_hz
+        self._vibration = {}  # record -> its true reference's power above the cut
         if not isinstance(measure, bool):
             raise ValueError(f"measure = {measure!r}: accepted true or false")
         if not isinstance(cache_measured, bool):
@@ -470,9 +471,11 @@ class IASDataset(torch.utils.data.Dataset):
             ref = reference if reference is not None else self._encoded(
                 record, self.read_reference(record), self.table.reference_encoder_seed)
             power = np.mean((ref - ref.mean()) ** 2)
-        elif self.snr_on == "vibration":  # the true reference's, above the cut
-            power = float(vibration_power(self.read_reference(record), self.fs,
-                                          self.noise_cut_hz))
+        elif self.snr_on == "vibration":  # the true reference's, above the cut: per record,
+            power = self._vibration.get(int(record))  # once (it is the same every epoch)
+            if power is None:
+                power = self._vibration[int(record)] = float(vibration_power(
+                    self.read_reference(record), self.fs, self.noise_cut_hz))
         if reference is not None:  # the same sensor: noise of the record's power
             reference = add_noise(reference, snr, self._rng(record, _REFERENCE_NOISE_STREAM),
                                   np.mean((x - x.mean()) ** 2) if power is None else power)

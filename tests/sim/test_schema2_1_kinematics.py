@@ -25,6 +25,7 @@ from sim import analysis
 from sim.assembly import build_model
 from sim.encoder import Encoder, measure
 from tests.rounding import FORCE_ULPS, SPEED_ULPS, assert_within_rounding, bearing_accel_scale
+from tests.sim.test_effects import _line_width
 
 GOLDEN = np.load(Path(__file__).resolve().parents[1] / "data" / "schema2_0_golden.npz")
 # A unit at about ISO 1328 class 6 and IT6 pins: its mesh line stands clear in the IAS.
@@ -91,15 +92,6 @@ def test_with_the_kinematics_on_the_shaft_order_tracking_sharpens_the_mesh_line(
     assert order_w <= 1.2 * still_w, (order_w, still_w)
 
 
-def _line_width(f, p, centre, sigma):
-    """rms width of a line about its centroid, over +-4 sigma, the background removed."""
-    near = np.abs(f - centre) <= 4 * sigma
-    ring = (np.abs(f - centre) > 4 * sigma) & (np.abs(f - centre) <= 8 * sigma)
-    q = np.clip(p[near] - np.median(p[ring]), 0, None)
-    mean = np.sum(f[near] * q) / np.sum(q)
-    return math.sqrt(np.sum((f[near] - mean) ** 2 * q) / np.sum(q))
-
-
 def test_a_ball_spall_s_lines_widen_with_the_cage_s_slip_as_woodward_says():
     """A ball spins by rolling on its races, carried by its cage: when the cage slips
     by s (rms) its spin does, and the k-th line of the ball spall is frequency-modulated
@@ -124,8 +116,8 @@ def test_a_ball_spall_s_lines_widen_with_the_cage_s_slip_as_woodward_says():
         spectra[spin_slip] = np.mean(ps, axis=0)
     for k in (1, 2):  # the lines that stand clear of the background in 8 s records
         expected = slip * k * f0
-        width = _line_width(f, spectra[True], k * f0, expected)
-        kinematic = _line_width(f, spectra[False], k * f0, expected)
+        width = _line_width(f, spectra[True], k * f0, expected)[0]
+        kinematic = _line_width(f, spectra[False], k * f0, expected)[0]
         assert expected / 2 <= width <= 2 * expected, (k, width, expected)
         assert kinematic < width / 1.5, (k, kinematic, width)
 
