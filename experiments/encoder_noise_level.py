@@ -28,7 +28,6 @@ line's interval.
 from __future__ import annotations
 
 import argparse
-import math
 import sys
 from dataclasses import replace
 from pathlib import Path
@@ -39,6 +38,8 @@ ROOT = Path(__file__).resolve().parents[1]
 if str(ROOT) not in sys.path:
     sys.path.insert(0, str(ROOT))
 
+from benchmarks.support.encoder_noise import equivalent_snr_db  # noqa: E402
+
 ENCODERS = {"typical (2048 lines, 50 MHz, 5 ns)": {},
             "256 lines": {"lines": 256}, "1024 lines": {"lines": 1024},
             "8192 lines": {"lines": 8192},
@@ -48,15 +49,6 @@ ENCODERS = {"typical (2048 lines, 50 MHz, 5 ns)": {},
             "10x line errors": {"line_error_rms_deg": 1.4e-3}}
 """Each encoder measured: its changes to ``Encoder.typical()``."""
 CONDITIONS = [(600.0, 100.0), (600.0, 500.0), (1200.0, 100.0), (1200.0, 500.0)]
-
-
-def equivalent_snr_db(true_ias, measured_ias, reference, fs: float, cut_hz: float) -> float:
-    """The encoder's noise (measured less true IAS) as an SNR on the vibration axis [dB]."""
-    from datasets.features import vibration_power
-
-    noise = np.asarray(measured_ias) - np.asarray(true_ias)
-    return 10 * math.log10(vibration_power(reference, fs, cut_hz)
-                           / vibration_power(noise, fs, cut_hz))
 
 
 def main(argv=None) -> int:
