@@ -44,6 +44,7 @@ cache and measures again (:func:`datasets.measurement.measure_file`).
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import json
 import math
 import sys
@@ -121,7 +122,7 @@ def noisy(records: Records, snr_db: float, seed: int, ids, powers=None) -> Recor
         references = np.stack([
             add_noise(x, snr_db, np.random.default_rng([seed, int(i), 1]), power)
             for x, i, power in zip(records.references, ids, powers, strict=True)])
-    return Records(signals, records.fs, records.operating, references)
+    return dataclasses.replace(records, signals=signals, references=references)
 
 
 def checkpoint_splits(checkpoint, data_path, by: str = "record") -> dict:

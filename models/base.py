@@ -34,12 +34,18 @@ class Records:
         (n, n_samples) healthy reference IAS [rad/s] of each record (its unit, its
         condition), where known: schema-2 files store one per record
         (``datasets.store.load_arrays(path, rows, references=True)``).
+    units : ndarray or None
+        (n,) integer id of the gearbox unit each record was made on, where known
+        (schema 2's ``unit`` column): a diagnoser that holds records out of its own
+        training split to set thresholds holds out whole units, as the benchmark's
+        split by unit does.
     """
 
     signals: np.ndarray
     fs: float
     operating: np.ndarray | None = None
     references: np.ndarray | None = None
+    units: np.ndarray | None = None
 
     def __post_init__(self) -> None:
         signals = np.asarray(self.signals, dtype=float)
@@ -65,27 +71,40 @@ class Records:
             if not np.all(np.isfinite(ref)):
                 raise ValueError("references holds non-finite values")
             object.__setattr__(self, "references", ref)
+        if self.units is not None:
+            units = np.asarray(self.units)
+            if units.shape != (signals.shape[0],) or not np.issubdtype(units.dtype,
+                                                                        np.integer):
+                raise ValueError(f"units has shape {units.shape} and dtype {units.dtype}: "
+                                 f"accepted ({signals.shape[0]},) integers, one unit id per "
+                                 "record")
+            object.__setattr__(self, "units", units)
 
     def __len__(self) -> int:
         return self.signals.shape[0]
 
     def subset(self, rows) -> Records:
-        """The records of ``rows`` (indices or a boolean mask), operating conditions and
-        references kept."""
+        """The records of ``rows`` (indices or a boolean mask), operating conditions,
+        references and units kept."""
         rows = np.asarray(rows)
-        return Records(self.signals[rows], self.fs,
-                       None if self.operating is None else self.operating[rows],
-                       None if self.references is None else self.references[rows])
+
+        def of(values):
+            return None if values is None else values[rows]
+
+        return Records(self.signals[rows], self.fs, of(self.operating), of(self.references),
+                       of(self.units))
 
     @classmethod
     def from_arrays(cls, arrays: dict, rows=None) -> Records:
         """From :func:`datasets.store.load_arrays` output (optionally a subset of rows);
-        the references too where the arrays hold them (``references=True``)."""
+        the references and units too where the arrays hold them (``references=True``;
+        a schema-2 file's ``unit``)."""
         sel = slice(None) if rows is None else np.asarray(rows)
-        references = arrays.get("references")
+        references, units = arrays.get("references"), arrays.get("unit")
         return cls(signals=arrays["signals"][sel], fs=arrays["fs"],
                    operating=arrays["operating"][sel],
-                   references=None if references is None else references[sel])
+                   references=None if references is None else references[sel],
+                   units=None if units is None else np.asarray(units)[sel])
 
 
 @dataclass(frozen=True)

@@ -8,6 +8,8 @@ spectrum or a coherence imports it from here.
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 import scipy.integrate
 import scipy.interpolate
@@ -174,6 +176,15 @@ def coherence(x, y, fs, *, nperseg=None, window="hann"):
     return scipy.signal.coherence(x, y, fs=fs, window=window, nperseg=nperseg, axis=-1)
 
 
+def _near(f, frequency, width):
+    """The slice of a uniform grid ``f`` that holds every point within ``width`` of
+    ``frequency`` (two bins to spare), so that a mask need not scan the whole grid."""
+    df = f[1] - f[0]
+    lo = max(int(math.floor((frequency - width - f[0]) / df)) - 2, 0)
+    hi = min(int(math.ceil((frequency + width - f[0]) / df)) + 3, f.size)
+    return slice(lo, max(hi, lo))
+
+
 def line_level(f, p, frequency, tolerance_bins=1):
     """Largest power within ``tolerance_bins`` lines of a frequency, and where it is.
 
@@ -186,10 +197,13 @@ def line_level(f, p, frequency, tolerance_bins=1):
     """
     f = np.asarray(f)
     df = f[1] - f[0]
-    sel = np.abs(f - frequency) <= tolerance_bins * df + 1e-12
+    width = tolerance_bins * df + 1e-12
+    near = _near(f, frequency, width)
+    sel = np.abs(f[near] - frequency) <= width
     if not sel.any():
         raise ValueError(f"frequency {frequency} Hz is outside the spectrum")
-    i = np.flatnonzero(sel)[np.argmax(np.asarray(p)[..., sel], axis=-1)]
+    i = near.start + np.flatnonzero(sel)[np.argmax(np.asarray(p)[..., near][..., sel],
+                                                   axis=-1)]
     return float(np.asarray(p)[..., i]), float(f[i])
 
 
@@ -197,9 +211,10 @@ def background_level(f, p, frequency, half_width, exclude_bins=2):
     """Median line power in a band around a frequency, the line itself excluded."""
     f = np.asarray(f)
     df = f[1] - f[0]
-    dist = np.abs(f - frequency)
+    near = _near(f, frequency, half_width)
+    dist = np.abs(f[near] - frequency)
     sel = (dist <= half_width) & (dist > exclude_bins * df)
-    return float(np.median(np.asarray(p)[..., sel]))
+    return float(np.median(np.asarray(p)[..., near][..., sel]))
 
 
 def family_levels(f, p, fundamental, harmonics=3, tolerance_bins=1):

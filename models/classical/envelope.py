@@ -46,28 +46,94 @@ def carrier_frequencies(case: sim.Case, ias_mean: float) -> sim.CharacteristicFr
     return sim.characteristic_frequencies(gb, case.bearing, sim.Operating(input_speed_rpm=rpm))
 
 
-def family_levels(f, p, f0: float, fm: float, harmonics: int):
+def family_levels(f, p, f0: float, fm: float, harmonics: int, slip: float = 0.0):
     """Levels [dB over the local background] of a family's lines and strongest sidebands
     in one spectrum ``(f, p)``, (harmonics, 2), and its excess line power; harmonics
     beyond the spectrum stay 0 dB. ``f0``: the family's line [Hz or orders]; ``fm``: its
-    modulation (0: no sidebands)."""
+    modulation (0: no sidebands). ``slip``: each line is looked for within ``slip`` of
+    its frequency (:func:`line_windows`), and its excess power is the band's."""
     levels = np.zeros((harmonics, 2))
-    excess = 0.0
-    for h in range(1, harmonics + 1):
-        centre = h * f0
-        if centre + fm >= f[-1]:
-            continue
-        bg = analysis.background_level(f, p, centre, 0.5 * f0) + 1e-300
-        line = analysis.line_level(f, p, centre)[0]
-        side = max(analysis.line_level(f, p, centre + fm)[0],
-                   analysis.line_level(f, p, abs(centre - fm))[0]) if fm else line
-        levels[h - 1] = 10 * np.log10([line / bg, side / bg])
-        excess += max(line - bg, 0.0)
-    return levels, excess
+    h = np.arange(1, harmonics + 1)
+    h = h[h * f0 + fm < f[-1]]
+    if not h.size:
+        return levels, 0.0
+    centres = h * f0
+    level, power, bg = line_windows(f, p, centres, 0.5 * f0, slip)
+    levels[h - 1, 0] = levels[h - 1, 1] = level
+    if fm:
+        above = line_windows(f, p, centres + fm, 0.5 * f0, slip, bg)[0]
+        below = line_windows(f, p, np.abs(centres - fm), 0.5 * f0, slip, bg)[0]
+        levels[h - 1, 1] = np.maximum(above, below)
+    return levels, float(np.sum(power))
 
 
-def family_features(records: Records, case: sim.Case, harmonics: int = 5) -> dict:
-    """Per-component family levels and the impulsiveness of each record.
+def _row_medians(values, keep) -> np.ndarray:
+    """``np.median(values[i][keep[i]])`` of every row at once, the same numbers (the
+    middle value, or the mean of the middle two); NaN for a row that keeps none."""
+    ordered = np.sort(np.where(keep, values, np.inf), axis=1)
+    n = keep.sum(axis=1)
+    rows = np.arange(len(n))
+    upper = ordered[rows, np.minimum(n // 2, values.shape[1] - 1)]
+    lower = ordered[rows, np.maximum(n // 2 - 1, 0)]
+    out = np.where(n % 2 == 1, upper, (lower + upper) / 2)
+    return np.where(n > 0, out, np.nan)
+
+
+def line_windows(f, p, centres, half_width, slip: float = 0.0, bg=None):
+    """Lines' levels [dB over the local background], excess powers and backgrounds.
+
+    For each centre of ``centres`` in one spectrum ``(f, p)`` (a uniform grid): the
+    line is the strongest bin within ``max(1 bin, slip * centre)`` of it (a line that a
+    slip of this fraction spreads stays found), as :func:`sim.analysis.line_level`
+    finds it; its excess power is, with ``slip`` 0, the peak's over the background,
+    else the band's summed excess (the power a spread line keeps). The background is
+    :func:`sim.analysis.background_level` within ``half_width`` (one, or one per
+    centre; with ``slip``, at least twice the band and a bin), the band and a bin beside
+    it left out; ``bg`` given: those.
+
+    Returns
+    -------
+    level, power, bg : ndarray
+        Each (len(centres),): dB, (units of p) and (units of p).
+
+    Raises
+    ------
+    ValueError
+        If a centre's band holds no bin of the spectrum.
+    """
+    f, p = np.asarray(f), np.asarray(p)
+    centres = np.asarray(centres, float)
+    half_width = np.broadcast_to(np.asarray(half_width, float), centres.shape)
+    df = f[1] - f[0]
+    bins = np.maximum(1, (slip * centres / df).astype(int))
+    width = bins * df + 1e-12
+    if slip:  # the background reaches as far beyond the band as the band reaches
+        half_width = np.maximum(half_width, 2 * (bins + 1) * df)
+    # every bin either window may take, two to spare, then the windows' own masks
+    reach = int(np.ceil(max(width.max(), half_width.max() if bg is None else 0) / df)) + 3
+    idx = np.rint((centres - f[0]) / df).astype(int)[:, None] + np.arange(-reach, reach + 1)
+    inside = (idx >= 0) & (idx < f.size)
+    idx = np.clip(idx, 0, f.size - 1)
+    dist, power_at = np.abs(f[idx] - centres[:, None]), p[idx]
+    band = inside & (dist <= width[:, None])
+    if not band.any(axis=1).all():
+        raise ValueError(f"frequency {centres[~band.any(axis=1)][0]} is outside the spectrum")
+    line = np.where(band, power_at, -np.inf).max(axis=1)
+    if bg is None:
+        around = inside & (dist <= half_width[:, None]) & (dist > ((bins + 1) * df)[:, None])
+        bg = _row_medians(power_at, around) + 1e-300
+    bg = np.asarray(bg, float)
+    if slip:
+        power = np.where(band, np.maximum(power_at - bg[:, None], 0.0), 0.0).sum(axis=1)
+    else:
+        power = np.maximum(line - bg, 0.0)
+    return 10 * np.log10(line / bg), power, bg
+
+
+def family_features(records: Records, case: sim.Case, harmonics: int = 5,
+                    slip: float = 0.0) -> dict:
+    """Per-component family levels and the impulsiveness of each record (``slip``: as
+    :func:`family_levels`).
 
     Returns
     -------
@@ -89,7 +155,8 @@ def family_features(records: Records, case: sim.Case, harmonics: int = 5) -> dic
             kind = f"localized_{part}"
             f0, fm = freqs.for_fault(kind), freqs.modulation(kind)
             for s, p in enumerate((p_env[i], p_spec[i])):
-                levels[i, c, s], excess[i, s, c] = family_levels(f, p, f0, fm, harmonics)
+                levels[i, c, s], excess[i, s, c] = family_levels(f, p, f0, fm, harmonics,
+                                                                    slip)
     sd = x.std(axis=1) + 1e-300
     impulsive = np.column_stack([scipy.stats.kurtosis(x, axis=1),
                                  np.abs(x).max(axis=1) / sd])

@@ -7,9 +7,12 @@ balls): the first harmonics and their strongest modulation sideband in the
 envelope spectrum and the power spectrum of the IAS fluctuation, and in its
 order spectrum (angular resampling on the carrier's angle, so that a line stays
 on its order when the speed wanders); the excess line power of each family; the
-kurtosis and crest factor of the fluctuation. With the healthy reference of each
-record (a schema-2 file stores one: the same unit at the same condition,
-healthy), the same features of the reference are subtracted from the record's
+kurtosis and crest factor of the fluctuation. At their strongest (the schema-2.1
+benchmark's settings) they also read the lines of every waviness order the dataset
+draws (:func:`waviness_lines`), look for each line within the band a slip spreads it
+over (``slip``), and read what the CNN's scalars tell it (``scalars``). With the
+healthy reference of each record (a schema-2 file stores one: the same unit at the
+same condition, healthy), the same features of the reference are subtracted from the record's
 (record minus reference, in dB), so that what differs between gearboxes cancels
 and what the faults add remains; both the record's features and these changes
 are fed to the trees.
@@ -18,8 +21,9 @@ Each fault kind gets a scikit-learn ``HistGradientBoostingClassifier`` on the
 whole feature vector (a kind of one part is told from the other part's kinds by
 the other families' lines too) with balanced class weights, and a presence
 threshold (:func:`models.base.best_threshold`) set on out-of-fold scores of the
-training split: boosted trees fit their own training records almost perfectly,
-so a threshold set on those scores would be set on no information at all.
+training split, whole units held out where the records carry them: boosted trees
+fit their own training records almost perfectly, so a threshold set on those scores
+would be set on no information at all.
 Contributions: a ``HistGradientBoostingRegressor`` per kind, trained on the
 records of the training split that hold that kind among others, predicts the
 kind's contribution label; the predictions of the kinds judged present are then
@@ -48,7 +52,7 @@ from ..base import (
     check_labels,
     normalize_contributions,
 )
-from .envelope import family_features, family_levels
+from .envelope import carrier_frequencies, family_features, family_levels, line_windows
 
 POWER_FLOOR = 1e-20
 """Floor of a family's excess power before it is taken to dB [(rad/s)^2]: far below any
@@ -83,46 +87,162 @@ def family_orders(case: sim.Case) -> dict[str, tuple[float, float]]:
                    freqs.modulation(f"localized_{part}") / freqs.carrier) for part in PARTS}
 
 
-def samples_per_rev(case: sim.Case, harmonics: int) -> int:
+def waviness_lines(case: sim.Case, orders) -> dict[str, dict[int, tuple[float, ...]]]:
+    """The lines a waviness of each order excites, per component, in carrier orders.
+
+    Derived from the deflection terms of :mod:`sim.faults` summed over the balls of
+    a bearing whose load zone is fixed in the carrier frame (docs/MODEL.md,
+    "Where a waviness shows"); ``Z`` balls, ``N`` lobes, ``f_oc`` the outer race
+    (planet) and ``f_cg`` the cage relative to the carrier, ``f_b`` the ball's
+    spin relative to the cage, ``BPFI = Z f_cg``:
+
+    - inner race (fixed with the load zone): only ball-pass lines, ``l BPFI``;
+    - outer race (turning with the planet): ``|l BPFI - k N f_oc|``, the lobes
+      passing the load zone (``l = 0``) and beside each ball pass;
+    - ball (both contacts, so even ``N`` only): ``N f_b``, ``N f_b +- f_cg`` and
+      ``N f_b +- BPFI``.
+
+    A race's ``k``-th waviness harmonic meets the load zone's ``m``-th at
+    ``l Z = k N + m``, the strongest where ``|m|`` is small: ``k`` 1 and 2, ``l``
+    within 1 of ``k N / Z`` (the inner race: the two ``l`` beside it).
+
+    Returns
+    -------
+    dict
+        part -> {order N: carrier orders of its lines} (a ball's odd orders left out).
+    """
+    freqs = sim.characteristic_frequencies(case.gearbox, case.bearing,
+                                           sim.Operating(input_speed_rpm=1000.0))
+    z = case.bearing.n_balls
+    oc, cg, spin, bpfi = (v / freqs.carrier for v in (freqs.planet_relative, freqs.cage,
+                                                      freqs.ball_spin, freqs.bpfi))
+    out = {part: {} for part in PARTS}
+    for n in (int(o) for o in orders):
+        inner, outer = set(), set()
+        for k in (1, 2):
+            near = k * n / z
+            inner |= {k_ * bpfi for k_ in (math.floor(near), math.ceil(near)) if k_ >= 1}
+            outer |= {abs(l_ * bpfi - k * n * oc)
+                      for l_ in (0, round(near) - 1, round(near), round(near) + 1)}
+        out["inner"][n] = tuple(sorted(inner))
+        out["outer"][n] = tuple(sorted(v for v in outer if v > 1e-9))
+        if n % 2 == 0:
+            out["ball"][n] = tuple(sorted({n * spin, n * spin + cg, abs(n * spin - cg),
+                                           n * spin + bpfi, abs(n * spin - bpfi)}))
+    return out
+
+
+def samples_per_rev(case: sim.Case, harmonics: int, orders=()) -> int:
     """Angle samples per carrier revolution for the order spectrum.
 
     The smallest power of 2 that puts the order Nyquist at twice the highest line
-    read (harmonic plus sideband): the resampling's anti-alias filter
+    read (harmonic plus sideband, and the lines of the waviness ``orders``,
+    :func:`waviness_lines`): the resampling's anti-alias filter
     (:data:`sim.analysis.ANTI_ALIAS_FRACTION` of that Nyquist) then leaves every
     line read untouched, and removes the gear mesh (tens of orders higher), the
     IAS's strongest line, before it can fold onto them.
     """
     top = max(harmonics * f0 + fm for f0, fm in family_orders(case).values())
+    for lines in waviness_lines(case, orders).values():
+        top = max([top, *(max(v) for v in lines.values())])
     return 2 ** math.ceil(math.log2(4 * top))
 
 
-def order_features(records: Records, case: sim.Case, harmonics: int = 5) -> dict:
+WAVINESS_BACKGROUND = 2.0
+"""Half-width of the band a waviness line's background is the median of [carrier
+orders]: wider than the closest two lines of one order's group (the cage, 1.6 orders
+apart on the default bearing), narrow enough to follow the spectrum's slope."""
+
+
+def waviness_levels(f, p, groups, carrier: float, slip: float, min_frequency: float):
+    """Each waviness group's strongest line [dB over the local background] and excess
+    power in one spectrum ``(f, p)``, (len(groups), 2).
+
+    ``groups``: the lines of each, in carrier orders (:func:`waviness_groups`);
+    ``carrier``: what one order is in ``f``'s unit (the carrier frequency [Hz], or 1 in
+    an order spectrum). Lines below ``min_frequency`` (same unit) or beyond the spectrum
+    are not read; a group with none left reads 0 dB and no power, as a harmonic beyond
+    the spectrum does.
+    """
+    out = np.zeros((len(groups), 2))
+    read = [[o * carrier for o in lines if min_frequency <= o * carrier < f[-1]]
+            for _, _, lines in groups]
+    centres = [c for lines in read for c in lines]
+    if not centres:
+        return out
+    level, power, _ = line_windows(f, p, centres, WAVINESS_BACKGROUND * carrier, slip)
+    start = 0
+    for g, lines in enumerate(read):
+        if lines:
+            out[g] = level[start:start + len(lines)].max(), power[start:start + len(lines)].sum()
+        start += len(lines)
+    return out
+
+
+def order_features(records: Records, case: sim.Case, harmonics: int = 5, slip: float = 0.0,
+                   orders=(), min_hz: float = 0.0) -> dict:
     """Family levels in the order spectrum of each record's IAS fluctuation.
 
     Each record is resampled on the carrier angle its own IAS integrates to
     (:func:`sim.analysis.order_spectrum`, :func:`samples_per_rev` samples per
-    revolution) and read at each component's orders (:func:`family_orders`).
+    revolution) and read at each component's orders (:func:`family_orders`), each
+    line within ``slip`` of its order (:func:`models.classical.envelope.line_window`);
+    and at the lines of each waviness order of ``orders`` (:func:`waviness_lines`),
+    those below ``min_hz`` at the record's speed left out.
 
     Returns
     -------
     dict
         ``levels``: (n, 3 components, harmonics, 2) dB over the local background
         (line, strongest sideband); ``excess``: (n, 3) excess line power of each
-        family [(rad/s)^2 per line].
+        family [(rad/s)^2 per line]; ``waviness``: (n, groups, 2), each waviness
+        group's (component, order, in :func:`waviness_groups`' order) strongest line
+        [dB over the background] and excess power [(rad/s)^2].
     """
-    orders = family_orders(case)
-    spr = samples_per_rev(case, harmonics)
+    families = family_orders(case)
+    groups = waviness_groups(case, orders)
+    spr = samples_per_rev(case, harmonics, orders)
     levels = np.zeros((len(records), len(PARTS), harmonics, 2))
     excess = np.zeros((len(records), len(PARTS)))
+    waviness = np.zeros((len(records), len(groups), 2))
     for i, x in enumerate(records.signals):
         # The records differ in length in revolutions (speed), so one at a time.
         o, p = analysis.order_spectrum(x, x, records.fs, spr)
         for c, part in enumerate(PARTS):
-            levels[i, c], excess[i, c] = family_levels(o, p, *orders[part], harmonics)
-    return {"levels": levels, "excess": excess}
+            levels[i, c], excess[i, c] = family_levels(o, p, *families[part], harmonics, slip)
+        if groups:
+            floor = min_hz / carrier_frequencies(case, float(x.mean())).carrier
+            waviness[i] = waviness_levels(o, p, groups, 1.0, slip, floor)
+    return {"levels": levels, "excess": excess, "waviness": waviness}
 
 
-def record_features(records: Records, case: sim.Case, harmonics: int = 5):
+def waviness_groups(case: sim.Case, orders) -> list[tuple[str, int, tuple[float, ...]]]:
+    """``(component, order, lines)`` of every waviness order a component is read at
+    (:func:`waviness_lines`), components in :data:`sim.PARTS`' order."""
+    return [(part, n, lines) for part, by_order in waviness_lines(case, orders).items()
+            for n, lines in by_order.items()]
+
+
+def spectrum_waviness(records: Records, case: sim.Case, orders, slip: float, min_hz: float
+                      ) -> np.ndarray:
+    """Each waviness group's strongest line and excess power (as :func:`order_features`'
+    ``waviness``) in the envelope spectrum and the power spectrum, (n, 2, groups, 2), at
+    the carrier frequency each record's mean IAS gives."""
+    groups = waviness_groups(case, orders)
+    out = np.zeros((len(records), 2, len(groups), 2))
+    if not groups:
+        return out
+    f, p_spec = analysis.power_spectrum(records.signals, records.fs)
+    _, p_env = analysis.envelope_spectrum(records.signals, records.fs)
+    for i, x in enumerate(records.signals):
+        carrier = carrier_frequencies(case, float(x.mean())).carrier
+        for s, p in enumerate((p_env[i], p_spec[i])):
+            out[i, s] = waviness_levels(f, p, groups, carrier, slip, min_hz)
+    return out
+
+
+def record_features(records: Records, case: sim.Case, harmonics: int = 5, slip: float = 0.0,
+                    orders=(), min_hz: float = 0.0, scalars: bool = False):
     """The trees' features of each record, alone (no reference).
 
     Per component (inner, outer, ball) and harmonic: the line and its strongest
@@ -131,6 +251,16 @@ def record_features(records: Records, case: sim.Case, harmonics: int = 5):
     has no sidebands, so only its line); per component and spectrum, the family's
     excess line power [dB re 1 (rad/s)^2] (9); the kurtosis [-] and the crest
     factor [dB] of the fluctuation (2). With the default 5 harmonics, 86 features.
+    Each line is looked for within ``slip`` of its frequency
+    (:func:`models.classical.envelope.line_window`).
+
+    With waviness ``orders``: per spectrum, component and order
+    (:func:`waviness_groups`), the group's strongest line [dB over the background]
+    and its excess power [dB re 1 (rad/s)^2], lines below ``min_hz`` left out
+    (the orders 6 to 12 on the default bearing: 108 more). With ``scalars``: what the
+    CNN's scalars say, the mean speed [rad/s] and the log10 rms of the fluctuation
+    [log10 rad/s] read off the record, and its load torque [N m] where
+    ``records.operating`` gives it (NaN otherwise).
 
     Returns
     -------
@@ -139,8 +269,8 @@ def record_features(records: Records, case: sim.Case, harmonics: int = 5):
     names : list of str
         What each column is.
     """
-    fam = family_features(records, case, harmonics)
-    order = order_features(records, case, harmonics)
+    fam = family_features(records, case, harmonics, slip)
+    order = order_features(records, case, harmonics, slip, orders, min_hz)
     # levels as (n, component, spectrum, harmonic, line/sideband), the order spectrum third
     levels = np.concatenate([fam["levels"], order["levels"][:, :, None]], axis=2)
     excess = np.concatenate([fam["excess"].transpose(0, 2, 1), order["excess"][:, :, None]],
@@ -159,6 +289,22 @@ def record_features(records: Records, case: sim.Case, harmonics: int = 5):
         names.append(f"{spectra[s]} {PARTS[c]} excess power [dB]")
     cols += [fam["impulsive"][:, 0], 20 * np.log10(fam["impulsive"][:, 1])]
     names += ["kurtosis [-]", "crest factor [dB]"]
+    groups = waviness_groups(case, orders)
+    if groups:
+        waviness = np.concatenate([spectrum_waviness(records, case, orders, slip, min_hz),
+                                   order["waviness"][:, None]], axis=1)
+        for s, (g, (part, n, _)) in itertools.product(range(len(spectra)),
+                                                      enumerate(groups)):
+            cols += [waviness[:, s, g, 0], 10 * np.log10(waviness[:, s, g, 1] + POWER_FLOOR)]
+            names += [f"{spectra[s]} {part} waviness N={n} line [dB]",
+                      f"{spectra[s]} {part} waviness N={n} excess power [dB]"]
+    if scalars:
+        fluctuation = analysis.fluctuation(records.signals)
+        load = (np.full(len(records), np.nan) if records.operating is None
+                else records.operating[:, 1])
+        cols += [records.signals.mean(axis=1),
+                 np.log10(fluctuation.std(axis=1) + 1e-300), load]
+        names += ["mean speed [rad/s]", "log10 rms [log10 rad/s]", "load torque [N m]"]
     return np.column_stack(cols), names
 
 
@@ -216,7 +362,25 @@ class TreeDiagnoser:
     folds : int
         Folds of the out-of-fold scores the thresholds are set on (fewer where a
         kind has fewer records of one class; with a single one, the training
-        fit's own scores).
+        fit's own scores). Where the records carry their units
+        (``records.units``, at least ``folds`` of them), each fold holds out whole
+        units (scikit-learn's ``StratifiedGroupKFold``): a threshold is then set on
+        scores of gearboxes the trees did not see, as the benchmark's test units are.
+    slip : float
+        Each line is looked for within this fraction of its frequency, its power
+        summed over that band (:func:`models.classical.envelope.line_window`): the
+        band a slip of the cage and the balls spreads a line over. 0: +-1 bin, the
+        peak's power.
+    orders : sequence of int
+        Waviness orders whose lines are read besides the fault families'
+        (:func:`waviness_lines`): those the dataset draws. Empty: none.
+    min_line_hz : float or None
+        Waviness lines below this frequency [Hz] at a record's speed are not read.
+        None: 4 times the gearbox's speed-control bandwidth, the cut of the
+        benchmark's vibration noise axis, below which the speed loop's wander lies.
+    scalars : bool
+        Read also the mean speed, the log rms and the load torque
+        (:func:`record_features`), what the CNN's scalars tell it.
     random_state : int
         Seed of the trees and of the folds: the same seed, the same diagnosis.
     threads : int or None
@@ -231,7 +395,8 @@ class TreeDiagnoser:
                  learning_rate: float = 0.05, max_leaf_nodes: int = 15,
                  min_samples_leaf: int = 10, l2_regularization: float = 0.0,
                  threshold: str = "f1", reference: bool = True, folds: int = 4,
-                 random_state: int = 0, threads: int | None = 1):
+                 random_state: int = 0, threads: int | None = 1, slip: float = 0.0,
+                 orders=(), min_line_hz: float | None = None, scalars: bool = False):
         check_criterion(threshold)
         self.case = case
         self.harmonics = harmonics
@@ -245,6 +410,18 @@ class TreeDiagnoser:
         self.folds = folds
         self.random_state = random_state
         self.threads = threads
+        if not (isinstance(slip, (int, float)) and 0 <= slip < 0.5):
+            raise ValueError(f"slip = {slip!r}: accepted a fraction in [0, 0.5)")
+        self.slip = float(slip)
+        self.orders = tuple(int(o) for o in orders)
+        if any(o < 1 for o in self.orders):
+            raise ValueError(f"orders = {list(orders)}: accepted waviness orders >= 1")
+        if min_line_hz is not None and not min_line_hz >= 0:
+            raise ValueError(f"min_line_hz = {min_line_hz!r}: accepted a frequency >= 0 Hz "
+                             "or None")
+        self.min_line_hz = (4.0 * case.gearbox.speed_control_bandwidth
+                            if min_line_hz is None else float(min_line_hz))
+        self.scalars = bool(scalars)
 
     def features(self, records: Records) -> np.ndarray:
         """The feature matrix of records: :func:`record_features`, and with ``reference``
@@ -262,10 +439,13 @@ class TreeDiagnoser:
                 "Records.from_arrays of datasets.store.load_arrays(path, rows, "
                 "references=True) on a file made with dataset.reference=true; or pass "
                 "reference=False to use the record alone")
-        x, names = record_features(records, self.case, self.harmonics)
+        settings = dict(harmonics=self.harmonics, slip=self.slip, orders=self.orders,
+                        min_hz=self.min_line_hz, scalars=self.scalars)
+        x, names = record_features(records, self.case, **settings)
         if self.reference:
-            x_ref, _ = record_features(Records(records.references, records.fs), self.case,
-                                       self.harmonics)
+            # the reference at the record's condition: its load is the record's
+            x_ref, _ = record_features(Records(records.references, records.fs,
+                                               records.operating), self.case, **settings)
             # Every feature is in dB but the kurtosis: a plain difference is the change
             # in dB (a ratio of powers) or in kurtosis.
             x = np.hstack([x, x - x_ref])
@@ -273,19 +453,45 @@ class TreeDiagnoser:
         self.feature_names_ = names
         return x
 
+    def _units(self, records: Records):
+        """The records' units where there are enough to hold whole ones out, else None."""
+        units = records.units
+        if units is None or len(np.unique(units)) < 2:
+            return None
+        return units
+
     def _params(self) -> dict:
         return {name: getattr(self, name) for name in TUNABLE}
 
-    def _fit_matrix(self, x: np.ndarray, kinds: np.ndarray, contributions: np.ndarray):
+    def _fit_matrix(self, x: np.ndarray, kinds: np.ndarray, contributions: np.ndarray,
+                    units=None):
         from threadpoolctl import threadpool_limits
 
         with threadpool_limits(self.threads, user_api="openmp"):
-            return self._fit_trees(x, kinds, contributions)
+            return self._fit_trees(x, kinds, contributions, units)
 
-    def _fit_trees(self, x: np.ndarray, kinds: np.ndarray, contributions: np.ndarray):
+    def _folds(self, truth: np.ndarray, units):
+        """The out-of-fold split of one kind's labels: whole units held out where
+        ``units`` are given and enough, else records (at most ``folds``; None: fewer
+        than 2 records of a class)."""
+        from sklearn.model_selection import StratifiedGroupKFold, StratifiedKFold
+
+        folds = min(self.folds, int(truth.sum()), int((~truth).sum()))
+        if units is not None:
+            folds = min(folds, len(np.unique(units[truth])), len(np.unique(units[~truth])))
+            if folds >= 2:
+                return StratifiedGroupKFold(folds, shuffle=True,
+                                            random_state=self.random_state)
+            return None
+        if folds < 2:
+            return None
+        return StratifiedKFold(folds, shuffle=True, random_state=self.random_state)
+
+    def _fit_trees(self, x: np.ndarray, kinds: np.ndarray, contributions: np.ndarray,
+                   units=None):
         from sklearn.base import clone
         from sklearn.ensemble import HistGradientBoostingClassifier, HistGradientBoostingRegressor
-        from sklearn.model_selection import StratifiedKFold, cross_val_predict
+        from sklearn.model_selection import cross_val_predict
         from sklearn.pipeline import make_pipeline
 
         if not (isinstance(self.folds, int) and self.folds >= 2):
@@ -303,13 +509,12 @@ class TreeDiagnoser:
             else:
                 model = make_pipeline(QuantileBins(), HistGradientBoostingClassifier(
                     class_weight="balanced", **params))
-                folds = min(self.folds, int(truth.sum()), int((~truth).sum()))
-                if folds >= 2:
-                    cv = StratifiedKFold(folds, shuffle=True, random_state=self.random_state)
-                    oof = cross_val_predict(clone(model), x, truth, cv=cv,
+                cv = self._folds(truth, units)
+                if cv is not None:
+                    oof = cross_val_predict(clone(model), x, truth, cv=cv, groups=units,
                                             method="predict_proba")[:, 1]
                 model.fit(x, truth)
-                if folds < 2:  # a single record of one class: nothing to hold out
+                if cv is None:  # a single record (or unit) of one class: nothing to hold out
                     oof = model.predict_proba(x)[:, 1]
                 self.classifiers_.append(model)
                 self.thresholds_[k] = best_threshold(oof, truth, self.threshold)
@@ -349,7 +554,8 @@ class TreeDiagnoser:
             ``kinds`` (n, 6) and optionally ``contributions`` (n, 6).
         """
         kinds, contributions = check_labels(records, labels)
-        return self._fit_matrix(self.features(records), kinds, contributions)
+        return self._fit_matrix(self.features(records), kinds, contributions,
+                                self._units(records))
 
     def predict(self, records: Records) -> Diagnosis:
         """Kinds, scores in [0, 1] and contributions of records (:class:`Diagnosis`)."""
@@ -387,13 +593,14 @@ class TreeDiagnoser:
         kinds, contributions = check_labels(records_train, labels_train)
         truth, _ = check_labels(records_val, labels_val)
         x_train, x_val = self.features(records_train), self.features(records_val)
+        units = self._units(records_train)
         self.tuning_ = []
         for values in itertools.product(*grid.values()):
             params = dict(zip(grid, values, strict=True))
             for name, value in params.items():
                 setattr(self, name, value)
-            kinds_val = self._fit_matrix(x_train, kinds, contributions)._predict_matrix(
-                x_val).kinds
+            kinds_val = self._fit_matrix(x_train, kinds, contributions, units
+                                         )._predict_matrix(x_val).kinds
             self.tuning_.append({"params": params,
                                  "exact_match": float(np.mean(np.all(kinds_val == truth,
                                                                      axis=1)))})
@@ -401,4 +608,4 @@ class TreeDiagnoser:
         self.best_params_ = dict(best["params"])
         for name, value in self.best_params_.items():
             setattr(self, name, value)
-        return self._fit_matrix(x_train, kinds, contributions)
+        return self._fit_matrix(x_train, kinds, contributions, units)
