@@ -233,11 +233,13 @@ def loaded_cnn(checkpoint, args):
     return cnn
 
 
-def methods(case, args, checkpoints=(), references: bool = False, orders=None):
+def methods(case, args, checkpoints=(), references: bool = False, orders=None,
+            trees_orders=()):
     """The diagnosers of ``--methods``. ``references``: the records carry their healthy
     references (the trees read their change against it, the coherence baseline each
     record against its own); ``orders``: the waviness orders the dataset draws, which the
-    coherence baseline's signatures span (None: the seed paper's order 8 alone)."""
+    coherence baseline's signatures span (None: the seed paper's order 8 alone);
+    ``trees_orders``: those whose lines the trees read (``--trees-orders``)."""
     from models.classical.coherence import CoherenceDiagnoser
     from models.classical.envelope import EnvelopeDiagnoser
     from models.classical.trees import TreeDiagnoser
@@ -259,8 +261,9 @@ def methods(case, args, checkpoints=(), references: bool = False, orders=None):
              "envelope": lambda: EnvelopeDiagnoser(
                  case, threshold=args.threshold,
                  reference=references and args.envelope_reference),
-             "trees": lambda: TreeDiagnoser(case, threshold=args.threshold,
-                                            reference=references, random_state=args.seed)}
+             "trees": lambda: TreeDiagnoser(
+                 case, threshold=args.threshold, reference=references, random_state=args.seed,
+                 slip=args.trees_slip, orders=trees_orders, scalars=args.trees_scalars)}
     return {name: build[name]() for name in args.methods}
 
 
@@ -302,6 +305,28 @@ def drawn_orders(path) -> list[int] | None:
     return list(range(int(low), int(high) + 1))
 
 
+def tune_trees(trees, data, train, val, snr, args, power, label) -> dict:
+    """``--trees-tune``: the trees' hyperparameters chosen from
+    :data:`models.classical.trees.DEFAULT_GRID` by the exact match on the validation
+    records (:meth:`TreeDiagnoser.tune`), the fit records and those with noise at ``snr``
+    from the streams they get when scored (the matched fit's, the CNN's validation's);
+    the chosen values then serve at every SNR. Returns what the results record."""
+    from models.classical.trees import DEFAULT_GRID
+
+    def labelled(ids):
+        return {"kinds": data["kinds"][ids], "contributions": data["contributions"][ids]}
+
+    trees.tune(noisy(Records.from_arrays(data, train), snr, args.seed + 3, train, power(train)),
+               labelled(train),
+               noisy(Records.from_arrays(data, val), snr, args.seed + 2, val, power(val)),
+               labelled(val), grid=DEFAULT_GRID)
+    print(f"  {label:9s} trees tuned on {len(val)} validation records at {snr} dB: "
+          f"{trees.best_params_}", flush=True)
+    return {"snr_db": snr, "grid": {k: list(v) for k, v in DEFAULT_GRID.items()},
+            "candidates": trees.tuning_, "chosen": trees.best_params_,
+            "n_fit": int(len(train)), "n_validation": int(len(val))}
+
+
 def run_split(data, train, test, args, snrs, label, checkpoints=(), val=None, powers=None,
               on_row=None, predictions=None):
     """Rows of every method on one split; ``checkpoints``: the CNN's (several: an
@@ -331,7 +356,9 @@ def run_split(data, train, test, args, snrs, label, checkpoints=(), val=None, po
                 else "validation at each row's SNR, read as scored" if tune_matched
                 else f"validation at {args.cnn_tune_snr} dB, read as scored")
     chosen = methods(data["base_case"], args, checkpoints, "references" in data,
-                     data.get("orders"))
+                     data.get("orders"), data.get("trees_orders", ()))
+    held_out = val is not None and len(val) and args.baselines_fit_on == "train" \
+        and not args.on_validation  # validation records no baseline is fitted on
 
     validation_scores = {}  # SNR -> the CNN's presence scores of the validation records
 
@@ -356,6 +383,9 @@ def run_split(data, train, test, args, snrs, label, checkpoints=(), val=None, po
     for name, method in chosen.items():
         matched = name != "cnn" and args.baselines_fit == "matched"
         tuned_at = None
+        tuning = None
+        if name == "trees" and args.trees_tune is not None:
+            tuning = tune_trees(method, data, train, val, args.trees_tune, args, power, label)
         if not (name == "cnn" and checkpoints) and not matched:
             method.fit(fit_records, fit_labels)
         for snr in snrs:
@@ -383,6 +413,12 @@ def run_split(data, train, test, args, snrs, label, checkpoints=(), val=None, po
                 predictions[f"{key}/scores"] = np.asarray(diagnosis.scores, np.float32)
                 predictions[f"{key}/kinds"] = np.asarray(diagnosis.kinds, bool)
             calibration = check = None
+            if name != "cnn" and held_out and args.baselines_threshold_check:
+                check = threshold_check(
+                    method.predict(noisy(Records.from_arrays(data, val), snr, args.seed + 2,
+                                         val, power(val))).scores,
+                    data["kinds"][val], data["unit"][val] if "unit" in data else np.asarray(val),
+                    args.seed)
             if name == "cnn" and checkpoints and val is not None and len(val) \
                     and not args.on_validation:
                 calibration = calibrated(scores_of_validation(method, snr), data, val,
@@ -412,6 +448,7 @@ def run_split(data, train, test, args, snrs, label, checkpoints=(), val=None, po
                          "cnn_networks": max(len(checkpoints), 1) if name == "cnn" else None,
                          "calibration": calibration,
                          "threshold_check": check,
+                         "tuning": tuning,
                          "per_kind": scores["per_kind"]})
             if on_row is not None:
                 on_row(rows[-1])
@@ -530,6 +567,21 @@ def main(argv=None) -> int:
                         help="the coherence baseline's waviness signatures: the seed paper's "
                              "order 8 alone (default, the benchmark of record's), or every "
                              "order the file's records draw")
+    parser.add_argument("--trees-orders", choices=("none", "dataset"), default="none",
+                        help="the trees read the lines of every waviness order the file's "
+                             "records draw too (the schema-2.1 benchmark's), or none")
+    parser.add_argument("--trees-slip", type=float, default=0.0,
+                        help="the trees look for each line within this fraction of its "
+                             "frequency (the schema-2.1 benchmark's 0.02); 0: +-1 bin")
+    parser.add_argument("--trees-scalars", action="store_true",
+                        help="the trees read the mean speed, log rms and load torque too")
+    parser.add_argument("--trees-tune", type=float, default=None, metavar="SNR",
+                        help="choose the trees' hyperparameters on the validation records "
+                             "with noise at this SNR [dB] (inf: clean), once a split; "
+                             "needs --baselines-fit-on train")
+    parser.add_argument("--baselines-threshold-check", action="store_true",
+                        help="confirm the threshold criterion on each baseline's validation "
+                             "scores too, as on the CNN's (needs --baselines-fit-on train)")
     parser.add_argument("--measured", action="store_true",
                         help="every method reads the IAS each record's unit's encoder "
                              "measures (schema-2 files made with dataset.encoder), as "
@@ -561,6 +613,12 @@ def main(argv=None) -> int:
         parser.error("--cnn-tune-snr: accepted with --cnn-checkpoint or "
                      "--cnn-operating-checkpoint, and without --on-validation (it tunes on "
                      "the validation split, which must not then score it)")
+    if not 0 <= args.trees_slip < 0.5:
+        parser.error(f"--trees-slip {args.trees_slip:g}: accepted a fraction in [0, 0.5)")
+    if (args.trees_tune is not None or args.baselines_threshold_check) \
+            and args.baselines_fit_on != "train":
+        parser.error("--trees-tune and --baselines-threshold-check: accepted with "
+                     "--baselines-fit-on train (the validation records must be no fit's)")
     if args.cnn_ensemble_with and not args.cnn_checkpoint:
         parser.error("--cnn-ensemble-with: accepted with --cnn-checkpoint")
     checkpoints += args.cnn_ensemble_with
@@ -622,6 +680,13 @@ def main(argv=None) -> int:
         vibration = vibration_power(data["references"], data["fs"], cut)
         print(f"noise set on each true reference's power above {cut:g} Hz")
     data["orders"] = drawn_orders(args.data[0]) if args.coherence_orders == "dataset" else None
+    if args.trees_orders == "dataset":
+        data["trees_orders"] = drawn_orders(args.data[0])
+        if data["trees_orders"] is None:
+            print(f"diagnosis: error: --trees-orders dataset: {args.data[0]} stores no drawn "
+                  "waviness orders (accepted a schema-2 file made by the generator)",
+                  file=sys.stderr)
+            return 2
     if args.measured:
         try:
             source = measure_through_encoder(data, args.data[0])
