@@ -242,6 +242,7 @@ def methods(case, args, checkpoints=(), references: bool = False, orders=None,
     ``trees_orders``: those whose lines the trees read (``--trees-orders``)."""
     from models.classical.coherence import CoherenceDiagnoser
     from models.classical.envelope import EnvelopeDiagnoser
+    from models.classical.spectrum_trees import SpectrumTreeDiagnoser
     from models.classical.trees import TreeDiagnoser
     from models.learned.cnn_diagnoser import CNNDiagnoser
     from models.learned.cnn_ensemble import CNNEnsemble
@@ -263,7 +264,9 @@ def methods(case, args, checkpoints=(), references: bool = False, orders=None,
                  reference=references and args.envelope_reference),
              "trees": lambda: TreeDiagnoser(
                  case, threshold=args.threshold, reference=references, random_state=args.seed,
-                 slip=args.trees_slip, orders=trees_orders, scalars=args.trees_scalars)}
+                 slip=args.trees_slip, orders=trees_orders, scalars=args.trees_scalars),
+             "spectrum_trees": lambda: SpectrumTreeDiagnoser(
+                 case, threshold=args.threshold, reference=references, random_state=args.seed)}
     return {name: build[name]() for name in args.methods}
 
 
@@ -384,7 +387,7 @@ def run_split(data, train, test, args, snrs, label, checkpoints=(), val=None, po
         matched = name != "cnn" and args.baselines_fit == "matched"
         tuned_at = None
         tuning = None
-        if name == "trees" and args.trees_tune is not None:
+        if name in ("trees", "spectrum_trees") and args.trees_tune is not None:
             tuning = tune_trees(method, data, train, val, args.trees_tune, args, power, label)
         if not (name == "cnn" and checkpoints) and not matched:
             method.fit(fit_records, fit_labels)
@@ -496,11 +499,13 @@ def main(argv=None) -> int:
                              "fitted; default: the thresholds train.py tuned on its "
                              "validation crops")
     parser.add_argument("--methods", nargs="+",
-                        choices=("cnn", "coherence", "envelope", "trees"),
+                        choices=("cnn", "coherence", "envelope", "trees", "spectrum_trees"),
                         default=["cnn", "coherence", "envelope"],
                         help="the diagnosers; trees: gradient-boosted trees on the families' "
                              "line levels (models.classical.trees), with each record's healthy "
-                             "reference where the file holds references")
+                             "reference where the file holds references; spectrum_trees: the "
+                             "same trees on the order spectrum the schema-2.1 CNN reads "
+                             "(models.classical.spectrum_trees)")
     parser.add_argument("--on-validation", action="store_true",
                         help="score on the checkpoints' runs' validation splits instead of "
                              "their test splits (fitting the baselines on the training "

@@ -299,13 +299,23 @@ def record_features(records: Records, case: sim.Case, harmonics: int = 5, slip: 
             names += [f"{spectra[s]} {part} waviness N={n} line [dB]",
                       f"{spectra[s]} {part} waviness N={n} excess power [dB]"]
     if scalars:
-        fluctuation = analysis.fluctuation(records.signals)
-        load = (np.full(len(records), np.nan) if records.operating is None
-                else records.operating[:, 1])
-        cols += [records.signals.mean(axis=1),
-                 np.log10(fluctuation.std(axis=1) + 1e-300), load]
-        names += ["mean speed [rad/s]", "log10 rms [log10 rad/s]", "load torque [N m]"]
+        x, more = scalar_features(records)
+        cols += list(x.T)
+        names += more
     return np.column_stack(cols), names
+
+
+def scalar_features(records: Records) -> tuple[np.ndarray, list[str]]:
+    """What the CNN's scalars tell it (:func:`datasets.features.record_scalars`): each
+    record's mean speed [rad/s], log10 of its fluctuation's rms [log10 rad/s] and load
+    torque [N m] (NaN where ``records.operating`` is None), (n, 3), and their names."""
+    from datasets.features import record_scalars
+
+    load = (np.full(len(records), np.nan) if records.operating is None
+            else records.operating[:, 1])
+    read = np.array([record_scalars(x, ("mean_speed", "log_rms")) for x in records.signals])
+    return (np.column_stack([read, load]),
+            ["mean speed [rad/s]", "log10 rms [log10 rad/s]", "load torque [N m]"])
 
 
 class QuantileBins(TransformerMixin, BaseEstimator):
@@ -330,14 +340,19 @@ class QuantileBins(TransformerMixin, BaseEstimator):
 
     def fit(self, x: np.ndarray, y=None) -> QuantileBins:
         q = np.linspace(0.0, 1.0, self.max_bins + 1)[1:-1]
-        self.edges_ = [np.unique(np.quantile(col, q)) for col in np.asarray(x, float).T]
+        # a feature not known for some records (NaN) is binned on the others
+        self.edges_ = [np.unique(np.nanquantile(col, q) if np.isnan(col).any()
+                                 else np.quantile(col, q))
+                       for col in np.asarray(x, float).T]
         return self
 
     def transform(self, x: np.ndarray) -> np.ndarray:
-        # bin i holds edges[i - 1] < value <= edges[i], as scikit-learn's binning
-        return np.column_stack([np.searchsorted(e, col, side="left") for e, col
-                                in zip(self.edges_, np.asarray(x, float).T, strict=True)]
-                               ).astype(float)
+        # bin i holds edges[i - 1] < value <= edges[i], as scikit-learn's binning; NaN
+        # stays NaN, which the trees send down a branch of its own
+        return np.column_stack([np.where(np.isnan(col), np.nan,
+                                         np.searchsorted(e, col, side="left"))
+                                for e, col in zip(self.edges_, np.asarray(x, float).T,
+                                                  strict=True)])
 
 
 class TreeDiagnoser:

@@ -24,7 +24,8 @@ def test_the_strong_trees_are_tuned_on_validation_and_score_as_a_plain_fit(
     bench = load_benchmark("diagnosis")
     out = tmp_path / "bench"
     assert bench.main(["--data", str(schema2_dataset), "--out", str(out), "--split-by", "unit",
-                       "--methods", "trees", "coherence", "--nperseg", "256", *STRONG,
+                       "--methods", "trees", "spectrum_trees", "coherence", "--nperseg", "256",
+                       *STRONG,
                        "--trees-tune", "inf",
                        "--baselines-fit-on", "train", "--baselines-threshold-check",
                        "--fractions", "0.5", "0.25", "0.25", "--threshold", "accuracy",
@@ -44,6 +45,9 @@ def test_the_strong_trees_are_tuned_on_validation_and_score_as_a_plain_fit(
         assert check["best"] == max(("accuracy", "f1"),
                                     key=lambda c: (check["exact_match"][c], c == "accuracy"))
     assert all(r["tuning"] is None for r in rows if r["method"] == "coherence")
+    spectrum = [r for r in rows if r["method"] == "spectrum_trees"]
+    assert len(spectrum) == 2 and spectrum[0]["tuning"]["chosen"] in [
+        c["params"] for c in spectrum[0]["tuning"]["candidates"]]
     # The clean row is a plain fit with these settings and the chosen hyperparameters.
     data = load_arrays(schema2_dataset, references=True)
     split = split_records(schema2_dataset, (0.5, 0.25, 0.25), seed=0, by="unit")

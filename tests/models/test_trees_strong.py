@@ -178,3 +178,41 @@ def test_the_strong_settings_add_their_features_and_refuse_bad_values(healthy):
                        ({"min_line_hz": -1.0}, "min_line_hz")):
         with pytest.raises(ValueError, match=match):
             TreeDiagnoser(case, **bad)
+
+
+def test_the_spectrum_trees_read_what_the_schema_2_1_cnn_reads(healthy):
+    """SpectrumTreeDiagnoser's features are the rows data=benchmark_schema2_1's network
+    reads of a record and its reference (angle domain, its record spectrum), pooled by
+    their largest bin, and its defaults are that config's reading."""
+    import os
+
+    from hydra import compose, initialize_config_dir
+
+    from datasets.features import angle_domain
+    from datasets.healthy_reference import StoredReference
+    from models.classical.spectrum_trees import SpectrumTreeDiagnoser
+
+    with initialize_config_dir(config_dir=os.path.abspath("configs"), version_base=None):
+        data = compose("train", overrides=["experiment=benchmark_schema2_1"]).data
+    trees = SpectrumTreeDiagnoser(healthy[0])
+    assert trees.record_spectrum == dict(data.record_spectrum)
+    assert trees.samples_per_rev == data.samples_per_rev and data.order_domain
+    rng = np.random.default_rng(2)
+    t = np.arange(8192) / 2560.0
+    signals = 20.0 + 1e-3 * np.sin(2 * np.pi * 31.0 * t) + 1e-4 * rng.standard_normal((2, t.size))
+    references = 20.0 + 1e-4 * rng.standard_normal((2, t.size))
+    records = Records(signals, 2560.0, np.tile([1000.0, 300.0], (2, 1)), references)
+    x = trees.features(records)
+    assert x.shape == (2, 2 * 1024 // 4 + 3) and len(trees.feature_names_) == x.shape[1]
+    reading = StoredReference(dict(data.record_spectrum), True, data.samples_per_rev)
+    rows = reading.rows(angle_domain(signals[1], 2560.0, 1024),
+                        angle_domain(references[1], 2560.0, 1024))
+    np.testing.assert_array_equal(x[1, :512], rows.reshape(2, 256, 4).max(axis=2).ravel())
+    np.testing.assert_array_equal(x[1, -1], 300.0)
+    alone = SpectrumTreeDiagnoser(healthy[0], reference=False, pool=1).features(records)
+    assert alone.shape == (2, 1024 + 3)
+    np.testing.assert_array_equal(alone[1, :1024], rows[0])
+    with pytest.raises(ValueError, match="pool"):
+        SpectrumTreeDiagnoser(healthy[0], pool=3)
+    with pytest.raises(ValueError, match=r"needs records\.references"):
+        trees.features(Records(signals, 2560.0))
