@@ -35,6 +35,18 @@ interacting: more than a tenth of its fault response's energy is what the sum of
 faults' own responses does not explain."""
 
 
+DETECTION = 0.9
+"""The detection rate each kind's false-alarm rate is read at (the schema-2.1
+benchmark's definition: "each kind's false-alarm rate at 90 % detection")."""
+
+
+def false_alarm_at(truth, scores, detection: float = DETECTION) -> float:
+    """The false-alarm rate at the lowest threshold whose detection rate reaches
+    ``detection`` (:func:`sklearn.metrics.roc_curve`'s operating points)."""
+    fpr, tpr, _ = metrics.roc_curve(truth, scores, drop_intermediate=False)
+    return float(fpr[np.searchsorted(tpr, detection - 1e-12)])
+
+
 def evaluate(diagnosis: Diagnosis, kinds_true, contributions_true=None,
              interaction=None) -> dict:
     """Exact-match accuracy of the compound type, macro-F1, per-kind scores, MAE.
@@ -57,7 +69,13 @@ def evaluate(diagnosis: Diagnosis, kinds_true, contributions_true=None,
     -------
     dict
         ``exact_match`` (compound class right), ``macro_f1`` (over the six
-        kinds), ``per_kind`` {kind: precision, recall, f1, auroc}, and
+        kinds), ``per_kind`` {kind: precision, recall, f1, auroc, brier (the mean
+        squared error of the scores as probabilities), brier_skill (1 - brier over
+        the base rate's, ``rate (1 - rate)`` of always answering the kind's share of
+        the records), false_alarm_at_detection (the share of records without the
+        kind flagged at the lowest threshold that detects :data:`DETECTION` of those
+        with it)}, ``brier`` (over the kinds) and its ``brier_skill`` (against the
+        kinds' base rates together), and
         ``contribution_mae`` (NaN without truth or without present kinds), also
         split into ``contribution_mae_right`` and ``contribution_mae_wrong``,
         over the records whose compound class is right and over the others
@@ -84,9 +102,22 @@ def evaluate(diagnosis: Diagnosis, kinds_true, contributions_true=None,
         p, r, f, _ = metrics.precision_recall_fscore_support(
             truth[:, k], pred[:, k], average="binary", zero_division=0)
         both = len(np.unique(truth[:, k])) == 2
-        auc = metrics.roc_auc_score(truth[:, k], diagnosis.scores[:, k]) if both else np.nan
-        out["per_kind"][kind] = {"precision": float(p), "recall": float(r), "f1": float(f),
-                                 "auroc": float(auc)}
+        scores = np.asarray(diagnosis.scores[:, k], float)
+        auc = metrics.roc_auc_score(truth[:, k], scores) if both else np.nan
+        brier = float(metrics.brier_score_loss(truth[:, k], scores)) if truth.size else np.nan
+        rate = float(truth[:, k].mean()) if truth.size else np.nan
+        out["per_kind"][kind] = {
+            "precision": float(p), "recall": float(r), "f1": float(f), "auroc": float(auc),
+            "brier": brier,
+            "brier_skill": 1 - brier / (rate * (1 - rate)) if both else np.nan,
+            "false_alarm_at_detection": (false_alarm_at(truth[:, k], scores, DETECTION)
+                                         if both else np.nan)}
+    kinds = out["per_kind"].values()
+    out["brier"] = float(np.mean([v["brier"] for v in kinds]))
+    reference = sum(float(truth[:, k].mean() * (1 - truth[:, k].mean()))
+                    for k in range(truth.shape[1])) if truth.size else 0.0
+    out["brier_skill"] = (1 - out["brier"] * truth.shape[1] / reference if reference > 0
+                          else np.nan)
     right = true_class == diagnosis.class_id
     same_part = same_part_compound(truth)
     out["by_compound"] = {name: {"records": int(rows.sum()),

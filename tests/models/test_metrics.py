@@ -74,3 +74,26 @@ def test_the_contribution_mae_of_compounds_is_split_by_their_interaction():
     assert "by_interaction" not in evaluate(d, truth, shares)
     with pytest.raises(ValueError, match=r"interaction has shape \(2,\): accepted \(3,\)"):
         evaluate(d, truth, shares, interaction=[0.0, 0.1])
+
+
+def test_brier_score_its_skill_and_the_false_alarm_rate_at_90_percent_detection():
+    """By hand, on ten records of one kind (four with it): the Brier score is the mean
+    squared error of the scores, its skill 1 - BS / (0.4 x 0.6), and the false-alarm
+    rate at the lowest threshold that detects 90 % of the four (all four: the score
+    0.3 of the last one flags the two clean records scored 0.35 and 0.5 of six)."""
+    truth = np.zeros((10, 6), bool)
+    truth[:4, 0] = True
+    scores = np.zeros((10, 6))
+    scores[:, 0] = [0.9, 0.8, 0.7, 0.3, 0.5, 0.35, 0.2, 0.1, 0.1, 0.0]
+    diagnosis = Diagnosis(kinds=scores > 0.5, scores=scores, contributions=np.zeros((10, 6)))
+    kind = evaluate(diagnosis, truth)["per_kind"][FAULT_KINDS[0]]
+    brier = np.mean((scores[:, 0] - truth[:, 0]) ** 2)
+    assert kind["brier"] == pytest.approx(brier, abs=1e-15)
+    assert kind["brier_skill"] == pytest.approx(1 - brier / 0.24, abs=1e-12)
+    assert kind["false_alarm_at_detection"] == pytest.approx(2 / 6)
+    scores[:, 0] = truth[:, 0]  # perfect: no false alarm, skill 1
+    perfect = evaluate(Diagnosis(kinds=truth, scores=scores, contributions=scores), truth)
+    assert perfect["per_kind"][FAULT_KINDS[0]]["false_alarm_at_detection"] == 0.0
+    assert perfect["per_kind"][FAULT_KINDS[0]]["brier_skill"] == 1.0
+    # a kind no record holds has no skill or false-alarm rate to read
+    assert np.isnan(perfect["per_kind"][FAULT_KINDS[1]]["brier_skill"])
