@@ -12,6 +12,7 @@ noise_on: vibration
 noise_cut_factor: 4.0
 split:
   by: unit
+  fractions: [0.7, 0.1, 0.2]   # with folds, train : val = 7 : 1 of the other folds' units
   folds: 5
   fold: 0
 record_spectrum:
