@@ -29,7 +29,8 @@ def test_there_are_published_tables():
                                                  for p in PUBLISHED])
 def test_each_table_regenerates_from_its_json_byte_for_byte(path):
     rows = json.loads(path.read_text())
-    maker = load_benchmark("seed_spread" if "seeds" in rows[0] else "diagnosis")
+    joined = "seeds" in rows[0] or "runs" in rows[0]  # seed_spread.py, over seeds or folds
+    maker = load_benchmark("seed_spread" if joined else "diagnosis")
     assert maker.table(rows) + "\n" == path.with_name("results.md").read_text()
 
 
@@ -51,9 +52,9 @@ def test_the_readme_table_is_the_seeds_json():
 
 
 def _blocks(provenance):
-    """A row's provenance and, for a row joined over seeds, each seed's row's."""
+    """A row's provenance and, for a row joined over seeds (or folds), each run's row's."""
     yield provenance
-    for inner in provenance.get("seeds", ()):
+    for inner in provenance.get("seeds", provenance.get("runs", ())):
         yield from _blocks(inner)
 
 
@@ -65,11 +66,12 @@ def test_every_row_names_its_commit_and_what_it_scored():
     for path, row in _rows():
         where = f"{path.relative_to(ROOT)}: {row['split']} {row['method']} {row['snr_db']}"
         assert "provenance" in row, where
-        if "seeds" in row:  # benchmarks/seed_spread.py: each seed's row's provenance
-            assert len(row["provenance"]["seeds"]) == row["seeds"], where
+        for over in ("seeds", "runs"):  # benchmarks/seed_spread.py: each run's row's
+            if over in row:
+                assert len(row["provenance"][over]) == row[over], where
         for block in _blocks(row["provenance"]):
             assert re.fullmatch("[0-9a-f]{40}", block["commit"] or ""), where
-            if "seeds" not in block:  # benchmarks/diagnosis.py (and merge_results.py)
+            if not {"seeds", "runs"} & set(block):  # diagnosis.py (and merge_results.py)
                 assert isinstance(block["checkpoints"], dict), where
                 assert isinstance(block["splits"], dict), where
                 assert row["method"] == "cnn" or not block["checkpoints"], where

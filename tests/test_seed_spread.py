@@ -70,3 +70,80 @@ def test_runs_that_are_not_one_benchmark_are_refused(tmp_path, capsys):
     assert spread.main([str(tmp_path / "a.json"), str(tmp_path / "missing.json"),
                         "--out", str(out)]) == 2
     assert "seed_spread: error:" in capsys.readouterr().err and not out.exists()
+
+
+def folds(tmp_path, ids, operating=True):
+    """One run per fold in ``tmp_path/fK/`` (results.json, predictions.npz holding
+    ``ids[K]`` as its test records of the split by unit); fold 0 also holds the split by
+    operating condition."""
+    import numpy as np
+
+    exact = (0.90, 0.80, 0.95, 0.86, 0.70)
+    paths = []
+    for k, test in enumerate(ids):
+        rows = [row("cnn", math.inf, exact[k], 0.99, ece=0.03 + 0.01 * k),
+                row("trees", 0.0, exact[k] / 2, 0.80)]
+        saved = {"unit/record": np.asarray(test)}
+        if k == 0 and operating:
+            rows.append(dict(row("cnn", math.inf, 0.6, 0.9), split="operating"))
+            saved["operating/record"] = np.arange(100, 110)  # shared by no other run
+        for r in rows:
+            r["provenance"] = {"commit": f"{k}" * 40, "checkpoints": {}}
+        (tmp_path / f"f{k}").mkdir()
+        (tmp_path / f"f{k}" / "results.json").write_text(json.dumps(rows))
+        np.savez_compressed(tmp_path / f"f{k}" / "predictions.npz", **saved)
+        paths.append(str(tmp_path / f"f{k}" / "results.json"))
+    return paths
+
+
+def test_folds_join_as_mean_and_standard_deviation(tmp_path):
+    import numpy as np
+
+    spread = load_benchmark("seed_spread")
+    paths = folds(tmp_path, [np.arange(10 * k, 10 * k + 10) for k in range(5)])
+    runs = [json.loads(open(p).read()) for p in paths]
+    cnn, trees, operating = spread.spread_rows(runs, "folds")
+    values = [0.90, 0.80, 0.95, 0.86, 0.70]
+    assert cnn["exact_match"] == {"mean": pytest.approx(np.mean(values)),
+                                  "spread": pytest.approx(np.std(values, ddof=1)),
+                                  "values": values}
+    assert trees["exact_match"]["spread"] == pytest.approx(np.std(values, ddof=1) / 2)
+    assert cnn["ece_after"]["spread"] == pytest.approx(np.std([0.03, 0.04, 0.05, 0.06, 0.07],
+                                                              ddof=1))
+    assert (cnn["over"], cnn["runs"], operating["runs"]) == ("folds", 5, 1)
+    assert "seeds" not in cnn and spread.cell(operating["exact_match"]) == "0.600"
+    out = tmp_path / "out"
+    assert spread.main([*paths, "--over", "folds", "--out", str(out)]) == 0
+    saved = json.loads((out / "results.json").read_text())
+    assert [len(r["provenance"]["runs"]) for r in saved] == [5, 5, 1]
+    text = (out / "results.md").read_text()
+    assert spread.table(saved) + "\n" == text  # byte for byte from its JSON
+    assert (f"| unit | cnn | clean | {np.mean(values):.3f} ± "
+            f"{np.std(values, ddof=1):.3f} |") in text
+    assert "Mean ± standard deviation over 5 folds (disjoint test units)" in text
+    assert "half-range" not in text and "seeds" not in text
+    assert (out / "accuracy_vs_snr.png").is_file()
+
+
+def test_folds_whose_test_records_overlap_or_lack_predictions_are_refused(tmp_path, capsys):
+    import numpy as np
+
+    spread = load_benchmark("seed_spread")
+    shared = [np.arange(10), np.arange(5, 15), np.arange(20, 30)]  # folds 0 and 1: 5-9
+    paths = folds(tmp_path, shared)
+    out = tmp_path / "out"
+    assert spread.main([*paths, "--over", "folds", "--out", str(out)]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "share 5 test records of the split by unit" in err
+    assert str(tmp_path / "f0" / "predictions.npz") in err
+    assert str(tmp_path / "f1" / "predictions.npz") in err and not out.exists()
+    assert spread.main([*paths, "--out", str(out)]) == 0  # seeds read no predictions
+    (tmp_path / "f2" / "predictions.npz").unlink()
+    out = tmp_path / "out2"
+    assert spread.main([paths[0], paths[2], "--over", "folds", "--out", str(out)]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and f"{tmp_path / 'f2' / 'predictions.npz'}: missing" in err
+    assert not out.exists()
+    np.savez_compressed(tmp_path / "f2" / "predictions.npz", **{"unit/record": np.arange(3)})
+    assert spread.main([paths[0], paths[2], "--over", "folds", "--out", str(out)]) == 2
+    assert "unit/record 3, its run's rows test [10] records" in capsys.readouterr().err
