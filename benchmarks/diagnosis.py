@@ -28,7 +28,8 @@ baselines are fitted again on their fit records with noise at that SNR (from
 a stream of their own; ``--baselines-fit clean``: once, on the clean records), as
 the CNN learned its noise in training: otherwise thresholds set on clean records
 would be judged on noisy ones. Writes
-``results.md``, ``results.json`` (each row with its :func:`provenance`: the commit,
+``results.md``, ``results.json`` (each row with its provenance,
+:func:`benchmarks.support.provenance.provenance`: the commit,
 the sha256 of the checkpoints scored and of their runs' ``splits.json``) and
 ``accuracy_vs_snr.png`` into ``--out``
 and prints the table. Inference time is wall time per record
@@ -44,7 +45,6 @@ cache and measures again (:func:`datasets.measurement.measure_file`).
 from __future__ import annotations
 
 import argparse
-import dataclasses
 import json
 import math
 import sys
@@ -55,13 +55,28 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
+from benchmarks.support.dataset_file import (  # noqa: E402
+    drawn_orders,
+    measure_through_encoder,
+)
+from benchmarks.support.methods import (  # noqa: E402
+    checkpoint_splits,
+    loaded_cnn,
+    methods,
+    takes_any_length,
+    tune_trees,
+)
+from benchmarks.support.noise import fluctuation_power, noisy  # noqa: E402
+from benchmarks.support.provenance import (  # noqa: E402
+    commit_state,  # noqa: F401  (benchmarks/seed_spread.py and the tests read it here)
+    provenance,
+)
 from benchmarks.support.report import figure, table  # noqa: E402
 from benchmarks.support.thresholds import (  # noqa: E402
     calibrated,
     threshold_check,
     threshold_criterion,
 )
-from datasets.features import add_noise  # noqa: E402
 from datasets.file_check import DatasetFileError, check_dataset_file  # noqa: E402
 from datasets.noise_floor import NOISE_ON, NoiseFloor  # noqa: E402
 from datasets.splits import split_records  # noqa: E402
@@ -81,13 +96,6 @@ and condition), or that true reference's power above a cut (``vibration``:
 :func:`datasets.features.vibration_power`, the schema-2.1 benchmark's axis)."""
 
 
-def fluctuation_power(signals) -> np.ndarray:
-    """Each row's fluctuation power, mean((x - mean x)^2) [(rad/s)^2]: what
-    :func:`datasets.features.add_noise` sets the SNR on by default."""
-    x = np.asarray(signals, dtype=float)
-    return np.mean((x - x.mean(axis=-1, keepdims=True)) ** 2, axis=-1)
-
-
 MATCHED = "matched"
 """``--cnn-tune-snr matched``: the CNN's thresholds re-tuned at each scored SNR."""
 
@@ -101,92 +109,6 @@ def tune_snr(text: str):
     except ValueError:
         raise argparse.ArgumentTypeError(
             f"{text!r}: accepted an SNR in dB (inf: clean) or 'matched'") from None
-
-
-def noisy(records: Records, snr_db: float, seed: int, ids, powers=None) -> Records:
-    """The records with noise at an SNR; record id i always gets the same noise.
-
-    ``powers``: (n,) what the SNR is set on for each record [(rad/s)^2]
-    (:class:`datasets.noise_floor.NoiseFloor`, or the references'); None: each record's
-    own fluctuation power. A record's healthy reference, where the records carry one,
-    gets noise of the same power from a stream of its own: it is measured by the same
-    sensor.
-    """
-    if math.isinf(snr_db):
-        return records
-    powers = fluctuation_power(records.signals) if powers is None else np.asarray(powers)
-    signals = np.stack([add_noise(x, snr_db, np.random.default_rng([seed, int(i)]), power)
-                        for x, i, power in zip(records.signals, ids, powers, strict=True)])
-    references = None
-    if records.references is not None:
-        references = np.stack([
-            add_noise(x, snr_db, np.random.default_rng([seed, int(i), 1]), power)
-            for x, i, power in zip(records.references, ids, powers, strict=True)])
-    return dataclasses.replace(records, signals=signals, references=references)
-
-
-def checkpoint_splits(checkpoint, data_path, by: str = "record") -> dict:
-    """The splits of the ``train.py`` run a checkpoint comes from.
-
-    A checkpoint was chosen on its run's validation split and trained on its
-    training split, so the benchmark must test it on that run's test split
-    only (and fit the baselines on the rest): any other split would put some
-    of the CNN's training records in the test set. ``train.py`` writes
-    ``splits.json`` in the run directory, next to ``checkpoints/``.
-    """
-    run = Path(checkpoint).resolve().parent.parent
-    path = run / "splits.json"
-    if not path.is_file():
-        raise ValueError(f"--cnn-checkpoint {checkpoint}: no splits.json in {run}; the CNN "
-                         "can only be tested on the test split of the run that trained it")
-    saved = json.loads(path.read_text())
-    if [Path(q).resolve() for q in saved["paths"]] != [Path(data_path).resolve()]:
-        raise ValueError(f"--cnn-checkpoint {checkpoint} was trained on {saved['paths']}, "
-                         f"not on --data {data_path}")
-    if saved.get("by", "record") != by:
-        raise ValueError(f"{checkpoint}: its run split the records by {saved.get('by')!r}; "
-                         f"accepted a run with data.split.by={by}")
-    return {k: np.asarray(saved[k], dtype=np.int64) for k in ("train", "val", "test")}
-
-
-REPO = Path(__file__).resolve().parents[1]
-
-
-def commit_state() -> dict:
-    """``commit``: the repository's HEAD, and ``dirty``: whether tracked files differed
-    from it; both None outside a git checkout."""
-    import subprocess
-
-    def git(*argv):
-        try:
-            done = subprocess.run(["git", "-C", str(REPO), *argv], capture_output=True,
-                                  text=True, timeout=60)
-        except (OSError, subprocess.SubprocessError):
-            return None
-        return done.stdout.strip() if done.returncode == 0 else None
-
-    commit = git("rev-parse", "HEAD")
-    status = git("status", "--porcelain", "--untracked-files=no") if commit else None
-    return {"commit": commit, "dirty": None if status is None else bool(status)}
-
-
-def provenance(checkpoints=()) -> dict:
-    """Where a row of ``results.json`` comes from: :func:`commit_state`, and the sha256 of
-    each checkpoint scored and of its run's ``splits.json`` (None where the file is gone),
-    each named by its path from the repository root (as given where it lies outside)."""
-    import hashlib
-
-    def name(path) -> str:
-        path = Path(path).resolve()
-        return path.relative_to(REPO).as_posix() if path.is_relative_to(REPO) else str(path)
-
-    def sha256(path):
-        return hashlib.sha256(Path(path).read_bytes()).hexdigest() \
-            if Path(path).is_file() else None
-
-    runs = [Path(c).resolve().parent.parent / "splits.json" for c in checkpoints]
-    return {**commit_state(), "checkpoints": {name(c): sha256(c) for c in checkpoints},
-            "splits": {name(q): sha256(q) for q in runs}}
 
 
 FIT_ON = ("train+val", "train")
@@ -208,126 +130,6 @@ def fit_and_score(split: dict, on_validation: bool = False, fit_on: str = "train
     if on_validation or fit_on == "train":
         return split["train"], split["val"] if on_validation else split["test"]
     return np.concatenate([split["train"], split["val"]]), split["test"]
-
-
-def takes_any_length(checkpoint) -> None:
-    """Raise ValueError unless the checkpoint's network takes inputs of any length."""
-    from models.learned.cnn_diagnoser import CNNDiagnoser
-
-    fixed = CNNDiagnoser.from_checkpoint(checkpoint, device="cpu").model_.fixed_length
-    if fixed is not None:
-        raise ValueError(f"--cnn-whole: {checkpoint} takes inputs of exactly {fixed} samples "
-                         "(its spectral branch has no spectrum_segment); use --cnn-hop, or "
-                         "train with model=wdcnn_welch")
-
-
-def loaded_cnn(checkpoint, args):
-    """A checkpoint's CNN, set to read records as ``--cnn-hop`` / ``--cnn-whole`` say."""
-    from models.learned.cnn_diagnoser import CNNDiagnoser
-
-    cnn = CNNDiagnoser.from_checkpoint(checkpoint)
-    if args.cnn_hop:  # every window of the network's input length, each whole record
-        cnn.length, cnn.window, cnn.hop = None, cnn.input_length_, args.cnn_hop
-    if args.cnn_whole:  # each whole record, one input
-        cnn.length, cnn.window, cnn.whole = None, None, True
-    return cnn
-
-
-def methods(case, args, checkpoints=(), references: bool = False, orders=None,
-            trees_orders=()):
-    """The diagnosers of ``--methods``. ``references``: the records carry their healthy
-    references (the trees read their change against it, the coherence baseline each
-    record against its own); ``orders``: the waviness orders the dataset draws, which the
-    coherence baseline's signatures span (None: the seed paper's order 8 alone);
-    ``trees_orders``: those whose lines the trees read (``--trees-orders``)."""
-    from models.classical.coherence import CoherenceDiagnoser
-    from models.classical.envelope import EnvelopeDiagnoser
-    from models.classical.spectrum_trees import SpectrumTreeDiagnoser
-    from models.classical.trees import TreeDiagnoser
-    from models.learned.cnn_diagnoser import CNNDiagnoser
-    from models.learned.cnn_ensemble import CNNEnsemble
-
-    def cnn():  # loaded only when asked for: the baselines may run beside its training
-        if len(checkpoints) > 1:
-            return CNNEnsemble([loaded_cnn(c, args) for c in checkpoints])
-        if checkpoints:
-            return loaded_cnn(checkpoints[0], args)
-        return CNNDiagnoser(window=args.window, hop=args.window // 2, epochs=args.epochs,
-                            seed=args.seed)
-
-    build = {"cnn": cnn,
-             "coherence": lambda: CoherenceDiagnoser(
-                 case, nperseg=args.nperseg, threshold=args.threshold, orders=orders,
-                 record_references=references),
-             "envelope": lambda: EnvelopeDiagnoser(
-                 case, threshold=args.threshold,
-                 reference=references and args.envelope_reference),
-             "trees": lambda: TreeDiagnoser(
-                 case, threshold=args.threshold, reference=references, random_state=args.seed,
-                 slip=args.trees_slip, orders=trees_orders, scalars=args.trees_scalars),
-             "spectrum_trees": lambda: SpectrumTreeDiagnoser(
-                 case, threshold=args.threshold, reference=references, random_state=args.seed)}
-    return {name: build[name]() for name in args.methods}
-
-
-def measure_through_encoder(data: dict, path, cache: bool = True) -> str:
-    """Replace the true IAS of ``data`` (every row of the file, in order) and of its
-    references with what each record's unit's encoder measures
-    (:class:`datasets.measurement.FileEncoder`: the file's encoder, the unit's line
-    errors, the record's jitter seeds), as ``train.py data.measured=true`` serves them.
-
-    With ``cache``, the measured records are kept in ``<file>.measured/<key>.npz``
-    beside the data file (:func:`datasets.measurement.measure_file`; 16 bytes a sample of
-    a file with references: 1.3 GB for the benchmark's 10,000 records), and a later run
-    reads them there instead of measuring them again. The key hashes the file's bytes,
-    the encoder's settings and the measuring code: a change to any of them misses it, and
-    the records measured anew replace it. Returns where the records came from."""
-    from datasets.measurement import measure_file
-
-    return measure_file(data, path, cache=cache)
-
-
-def drawn_orders(path) -> list[int] | None:
-    """The waviness orders a schema-2 file's records draw (its stored
-    ``dataset.severity.waviness_order``, both ends in); None for an older file, whose
-    benchmark of record used the seed paper's one signature a kind, or one the generator
-    did not make."""
-    import h5py
-    from omegaconf import OmegaConf
-
-    from datasets.file_layout import SCHEMA2_VERSIONS
-
-    with h5py.File(path, "r") as f:
-        if f.attrs.get("schema_version") not in SCHEMA2_VERSIONS:
-            return None
-        config = OmegaConf.create(f.attrs["config"])
-    drawn = OmegaConf.select(config, "dataset.severity.waviness_order")
-    if drawn is None:  # a file not made by the generator (a synthetic one)
-        return None
-    low, high = drawn
-    return list(range(int(low), int(high) + 1))
-
-
-def tune_trees(trees, data, train, val, snr, args, power, label) -> dict:
-    """``--trees-tune``: the trees' hyperparameters chosen from
-    :data:`models.classical.trees.DEFAULT_GRID` by the exact match on the validation
-    records (:meth:`TreeDiagnoser.tune`), the fit records and those with noise at ``snr``
-    from the streams they get when scored (the matched fit's, the CNN's validation's);
-    the chosen values then serve at every SNR. Returns what the results record."""
-    from models.classical.trees import DEFAULT_GRID
-
-    def labelled(ids):
-        return {"kinds": data["kinds"][ids], "contributions": data["contributions"][ids]}
-
-    trees.tune(noisy(Records.from_arrays(data, train), snr, args.seed + 3, train, power(train)),
-               labelled(train),
-               noisy(Records.from_arrays(data, val), snr, args.seed + 2, val, power(val)),
-               labelled(val), grid=DEFAULT_GRID)
-    print(f"  {label:9s} trees tuned on {len(val)} validation records at {snr} dB: "
-          f"{trees.best_params_}", flush=True)
-    return {"snr_db": snr, "grid": {k: list(v) for k, v in DEFAULT_GRID.items()},
-            "candidates": trees.tuning_, "chosen": trees.best_params_,
-            "n_fit": int(len(train)), "n_validation": int(len(val))}
 
 
 def run_split(data, train, test, args, snrs, label, checkpoints=(), val=None, powers=None,
@@ -358,8 +160,9 @@ def run_split(data, train, test, args, snrs, label, checkpoints=(), val=None, po
     tuned_on = ("fit" if not checkpoints else "train.py (validation crops)" if tune_on is None
                 else "validation at each row's SNR, read as scored" if tune_matched
                 else f"validation at {args.cnn_tune_snr} dB, read as scored")
+    # loaded_cnn as this module holds it at call time (a test may stand in for it)
     chosen = methods(data["base_case"], args, checkpoints, "references" in data,
-                     data.get("orders"), data.get("trees_orders", ()))
+                     data.get("orders"), data.get("trees_orders", ()), loaded_cnn)
     held_out = val is not None and len(val) and args.baselines_fit_on == "train" \
         and not args.on_validation  # validation records no baseline is fitted on
 

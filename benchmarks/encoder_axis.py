@@ -53,13 +53,10 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from benchmarks.diagnosis import (  # noqa: E402
-    checkpoint_splits,
-    provenance,
-    run_split,
-    takes_any_length,
-)
+from benchmarks.diagnosis import run_split  # noqa: E402
 from benchmarks.support.encoder_noise import encoder_noise, file_encoder_with  # noqa: E402
+from benchmarks.support.methods import checkpoint_splits, takes_any_length  # noqa: E402
+from benchmarks.support.provenance import provenance  # noqa: E402
 from models.base import THRESHOLD_CRITERIA  # noqa: E402
 
 

@@ -180,9 +180,10 @@ def network_and_lines(data_path, checkpoint, snr_db: float, seed: int = 0) -> di
     import argparse
 
     import h5py
-    from diagnosis import checkpoint_splits, noisy
     from misses import split_reader
 
+    from benchmarks.support.methods import checkpoint_splits
+    from benchmarks.support.noise import noisy
     from datasets.healthy_reference import stored_config
     from datasets.store import load_arrays
     from models.base import Records

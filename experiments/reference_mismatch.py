@@ -29,7 +29,6 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from benchmarks.diagnosis import noisy  # noqa: E402
 from benchmarks.misses import (  # noqa: E402
     checkpoint_parser,
     parse_checkpoint_arguments,
@@ -37,6 +36,7 @@ from benchmarks.misses import (  # noqa: E402
     split_reader,
     write_json,
 )
+from benchmarks.support.noise import noisy  # noqa: E402
 
 INNER_WAVINESS = 0
 """Column of distributed_inner in sim.FAULT_KINDS."""
