@@ -56,13 +56,16 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from benchmarks.support.dataset_file import (  # noqa: E402
-    drawn_orders,
+    drawn_orders,  # noqa: F401  (the tests read it here)
     measure_through_encoder,
 )
 from benchmarks.support.methods import (  # noqa: E402
+    add_baseline_arguments,
+    baseline_argument_error,
     checkpoint_splits,
     loaded_cnn,
     methods,
+    read_orders,
     takes_any_length,
     tune_trees,
 )
@@ -351,12 +354,7 @@ def main(argv=None) -> int:
                              "splits of its training run are used instead")
     parser.add_argument("--window", type=int, default=2048)
     parser.add_argument("--epochs", type=int, default=30)
-    parser.add_argument("--nperseg", type=int, default=1024)
     parser.add_argument("--seed", type=int, default=0)
-    parser.add_argument("--envelope-reference", action="store_true",
-                        help="the envelope baseline reads each record against its healthy "
-                             "reference too, where the file holds references (the "
-                             "schema-2.1 benchmark's)")
     parser.add_argument("--baselines-fit-on", choices=FIT_ON, default="train+val",
                         help="what the baselines fit on: training and validation (schema "
                              "2.0's benchmark), or training alone (the schema-2.1 "
@@ -371,22 +369,7 @@ def main(argv=None) -> int:
     parser.add_argument("--operating-split-only", action="store_true",
                         help="score the split by operating condition alone (its methods "
                              "run apart from the first split's; merge_results.py joins them)")
-    parser.add_argument("--coherence-orders", choices=("paper", "dataset"), default="paper",
-                        help="the coherence baseline's waviness signatures: the seed paper's "
-                             "order 8 alone (default, the benchmark of record's), or every "
-                             "order the file's records draw")
-    parser.add_argument("--trees-orders", choices=("none", "dataset"), default="none",
-                        help="the trees read the lines of every waviness order the file's "
-                             "records draw too (the schema-2.1 benchmark's), or none")
-    parser.add_argument("--trees-slip", type=float, default=0.0,
-                        help="the trees look for each line within this fraction of its "
-                             "frequency (the schema-2.1 benchmark's 0.02); 0: +-1 bin")
-    parser.add_argument("--trees-scalars", action="store_true",
-                        help="the trees read the mean speed, log rms and load torque too")
-    parser.add_argument("--trees-tune", type=float, default=None, metavar="SNR",
-                        help="choose the trees' hyperparameters on the validation records "
-                             "with noise at this SNR [dB] (inf: clean), once a split; "
-                             "needs --baselines-fit-on train")
+    add_baseline_arguments(parser)
     parser.add_argument("--baselines-threshold-check", action="store_true",
                         help="confirm the threshold criterion on each baseline's validation "
                              "scores too, as on the CNN's (needs --baselines-fit-on train)")
@@ -421,8 +404,8 @@ def main(argv=None) -> int:
         parser.error("--cnn-tune-snr: accepted with --cnn-checkpoint or "
                      "--cnn-operating-checkpoint, and without --on-validation (it tunes on "
                      "the validation split, which must not then score it)")
-    if not 0 <= args.trees_slip < 0.5:
-        parser.error(f"--trees-slip {args.trees_slip:g}: accepted a fraction in [0, 0.5)")
+    if baseline_argument_error(args):
+        parser.error(baseline_argument_error(args))
     if (args.trees_tune is not None or args.baselines_threshold_check) \
             and args.baselines_fit_on != "train":
         parser.error("--trees-tune and --baselines-threshold-check: accepted with "
@@ -487,14 +470,11 @@ def main(argv=None) -> int:
             return 2
         vibration = vibration_power(data["references"], data["fs"], cut)
         print(f"noise set on each true reference's power above {cut:g} Hz")
-    data["orders"] = drawn_orders(args.data[0]) if args.coherence_orders == "dataset" else None
-    if args.trees_orders == "dataset":
-        data["trees_orders"] = drawn_orders(args.data[0])
-        if data["trees_orders"] is None:
-            print(f"diagnosis: error: --trees-orders dataset: {args.data[0]} stores no drawn "
-                  "waviness orders (accepted a schema-2 file made by the generator)",
-                  file=sys.stderr)
-            return 2
+    try:
+        read_orders(data, args.data[0], args)
+    except ValueError as err:
+        print(f"diagnosis: error: {err}", file=sys.stderr)
+        return 2
     if args.measured:
         try:
             source = measure_through_encoder(data, args.data[0])

@@ -55,7 +55,13 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from benchmarks.diagnosis import run_split  # noqa: E402
 from benchmarks.support.encoder_noise import encoder_noise, file_encoder_with  # noqa: E402
-from benchmarks.support.methods import checkpoint_splits, takes_any_length  # noqa: E402
+from benchmarks.support.methods import (  # noqa: E402
+    add_baseline_arguments,
+    baseline_argument_error,
+    checkpoint_splits,
+    read_orders,
+    takes_any_length,
+)
 from benchmarks.support.provenance import provenance  # noqa: E402
 from models.base import THRESHOLD_CRITERIA  # noqa: E402
 
@@ -222,7 +228,8 @@ def main(argv=None) -> int:
                         "dataset.encoder and dataset.reference=true")
     parser.add_argument("--out", default="outputs/encoder_axis")
     parser.add_argument("--methods", nargs="+", choices=("cnn", "coherence", "envelope",
-                                                          "trees"), default=["trees"],
+                                                          "trees", "spectrum_trees"),
+                        default=["trees"],
                         help="the diagnosers (diagnosis.py's); cnn: the --cnn-checkpoint, "
                              "scored only (added when a checkpoint is given)")
     parser.add_argument("--cnn-checkpoint", default=None,
@@ -251,9 +258,7 @@ def main(argv=None) -> int:
     parser.add_argument("--threshold", choices=THRESHOLD_CRITERIA, default="accuracy",
                         help="what each fitted method's per-kind thresholds maximise "
                              "(the schema-2.1 definition's: accuracy)")
-    parser.add_argument("--nperseg", type=int, default=1024, help="the coherence baseline's")
-    parser.add_argument("--envelope-reference", action="store_true",
-                        help="the envelope reads each record against its reference")
+    add_baseline_arguments(parser)  # the baselines read as diagnosis.py's options say
     parser.add_argument("--no-cache", action="store_true",
                         help="measure the file's own encoder anew, not from <data>.measured/")
     try:
@@ -265,9 +270,13 @@ def main(argv=None) -> int:
         print(f"encoder_axis: error: {message}", file=sys.stderr)
         return 2
 
-    # What run_split and methods read that this axis fixes: no noise, one clean fit.
+    # What run_split and methods read that this axis fixes: no noise, one clean fit on the
+    # training records (the validation records for --trees-tune only).
     args.snr, args.baselines_fit, args.noise_on = [math.inf], "clean", "record"
     args.cnn_tune_snr, args.on_validation, args.window, args.epochs = None, False, None, None
+    args.baselines_fit_on, args.baselines_threshold_check = "train", False
+    if baseline_argument_error(args):
+        return fail(baseline_argument_error(args))
     if "cnn" in args.methods and not args.cnn_checkpoint:
         return fail("--methods cnn: accepted with --cnn-checkpoint (the CNN is scored on "
                     "each encoder, not trained)")
@@ -328,6 +337,10 @@ def main(argv=None) -> int:
                         "run of that fold)")
         split = run
     data = load_arrays(path, references=True)
+    try:
+        read_orders(data, path, args)
+    except ValueError as err:
+        return fail(str(err))
     top = max(float(data["signals"].max()), float(data["references"].max())) / (2 * math.pi)
     try:  # the measurement's own check, on every encoder, before the first is measured
         for point in axis:
@@ -361,8 +374,10 @@ def main(argv=None) -> int:
                   f"{time.perf_counter() - start:.1f} s; the encoder's noise {noise[0]:.3g} "
                   f"rad/s ({noise[1]:.1f} dB)", flush=True)
             label = f"{point.factor}={point.value:g}"
+            # the validation records only where the trees are tuned on them
+            val = split["val"] if args.trees_tune is not None else None
             done[point.encoder] = (run_split(measured, train, test, args, args.snr, label,
-                                             checkpoints), *noise, k)
+                                             checkpoints, val), *noise, k)
             del measured
         else:
             print(f"[{k}/{len(axis)}] {point.factor} {point.value:g}: the encoder of point "

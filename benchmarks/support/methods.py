@@ -130,3 +130,60 @@ def tune_trees(trees, data, train, val, snr, args, power, label) -> dict:
     return {"snr_db": snr, "grid": {k: list(v) for k, v in DEFAULT_GRID.items()},
             "candidates": trees.tuning_, "chosen": trees.best_params_,
             "n_fit": int(len(train)), "n_validation": int(len(val))}
+
+
+def add_baseline_arguments(parser) -> None:
+    """The options that set how the baselines read records, shared by every script that
+    builds them with :func:`methods` (checked by :func:`baseline_argument_error`)."""
+    parser.add_argument("--nperseg", type=int, default=1024,
+                        help="the coherence baseline's segment length [samples]")
+    parser.add_argument("--envelope-reference", action="store_true",
+                        help="the envelope baseline reads each record against its healthy "
+                             "reference too, where the file holds references (the "
+                             "schema-2.1 benchmark's)")
+    parser.add_argument("--coherence-orders", choices=("paper", "dataset"), default="paper",
+                        help="the coherence baseline's waviness signatures: the seed paper's "
+                             "order 8 alone (default, the benchmark of record's), or every "
+                             "order the file's records draw")
+    parser.add_argument("--trees-orders", choices=("none", "dataset"), default="none",
+                        help="the trees read the lines of every waviness order the file's "
+                             "records draw too (the schema-2.1 benchmark's), or none")
+    parser.add_argument("--trees-slip", type=float, default=0.0,
+                        help="the trees look for each line within this fraction of its "
+                             "frequency (the schema-2.1 benchmark's 0.02); 0: +-1 bin")
+    parser.add_argument("--trees-scalars", action="store_true",
+                        help="the trees read the mean speed, log rms and load torque too")
+    parser.add_argument("--trees-tune", type=float, default=None, metavar="SNR",
+                        help="choose the trees' hyperparameters on the validation records "
+                             "with noise at this SNR [dB] (inf: clean), once a split; "
+                             "needs --baselines-fit-on train")
+
+
+def baseline_argument_error(args) -> str | None:
+    """What is wrong with :func:`add_baseline_arguments`' options, in one line; None."""
+    if not 0 <= args.trees_slip < 0.5:
+        return f"--trees-slip {args.trees_slip:g}: accepted a fraction in [0, 0.5)"
+    if args.nperseg < 16:
+        return f"--nperseg {args.nperseg}: accepted an integer >= 16 [samples]"
+    return None
+
+
+def read_orders(data: dict, path, args) -> None:
+    """Put the waviness orders the baselines read into ``data`` (``orders``: the coherence
+    baseline's, None for the seed paper's; ``trees_orders``: the trees').
+
+    Raises
+    ------
+    ValueError
+        ``--trees-orders dataset`` on a file that stores no drawn orders.
+    """
+    from benchmarks.support.dataset_file import drawn_orders
+
+    data["orders"] = drawn_orders(path) if args.coherence_orders == "dataset" else None
+    data["trees_orders"] = ()
+    if args.trees_orders == "dataset":
+        data["trees_orders"] = drawn_orders(path)
+        if data["trees_orders"] is None:
+            raise ValueError(f"--trees-orders dataset: {path} stores no drawn waviness orders "
+                             "(accepted a schema-2 file made by the generator)")
+

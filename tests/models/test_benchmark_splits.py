@@ -284,7 +284,8 @@ def test_the_cnn_thresholds_are_tuned_at_each_scored_snr_when_matched(monkeypatc
     data["signals"] += 10.0 * np.arange(16)[:, None]  # each record told by its offset
     train, val, test = np.arange(8), np.arange(8, 12), np.arange(12, 16)
     args = SimpleNamespace(baselines_fit="matched", seed=0, cnn_tune_snr=tune,
-                           noise_on="record", on_validation=True, threshold="accuracy")
+                           noise_on="record", on_validation=True, threshold="accuracy",
+                           baselines_fit_on="train+val")
     snrs = [np.inf, 10.0, 0.0]
     seen = []
     rows = bench.run_split(data, train, test, args, snrs, "unit", ["best.pt"], val,

@@ -121,3 +121,26 @@ def test_a_missing_file_is_one_line_and_exit_2(tmp_path, capsys):
     assert axis.main(["--data", str(tmp_path / "missing.h5"), "--out", str(tmp_path)]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "missing.h5" in err[0]
+
+
+def test_the_baselines_read_as_diagnosis_py_s_options_say(schema2_dataset, tmp_path,  # noqa: F811
+                                                          monkeypatch):
+    """The trees' strong settings and their tuning reach every encoder's fit: the options
+    are diagnosis.py's own (benchmarks/support/methods.add_baseline_arguments), and with
+    --trees-tune the fold's validation records go to run_split."""
+    axis = load_benchmark("encoder_axis")
+    calls = []
+
+    def spy(data, train, test, args, snrs, label, checkpoints=(), val=None, **_):
+        calls.append((args, val, data["trees_orders"]))
+        return []
+    monkeypatch.setattr(axis, "run_split", spy)
+    assert axis.main(["--data", str(schema2_dataset), "--out", str(tmp_path / "out"),
+                      "--folds", "3", "--factors", "lines", "--lines", "1024",
+                      "--trees-orders", "dataset", "--trees-slip", "0.02", "--trees-scalars",
+                      "--trees-tune", "inf"]) == 0
+    assert len(calls) == 2  # the file's encoder and 1024 lines
+    for args, val, orders in calls:
+        assert (args.trees_slip, args.trees_scalars, args.trees_tune) == (0.02, True, np.inf)
+        assert args.baselines_fit_on == "train" and val is not None and len(val)
+        assert list(orders) == list(range(6, 13))
