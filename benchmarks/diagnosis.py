@@ -453,6 +453,18 @@ def main(argv=None) -> int:
         except ValueError as err:
             print(f"diagnosis: error: --data {err}", file=sys.stderr)
             return 2
+    # the split before any work: a bad --folds is refused before the file is read
+    frac = tuple(args.fractions)
+    if split is None:
+        try:
+            split = split_records(args.data[0], frac, seed=args.seed, by=args.split_by,
+                                  **({} if args.folds is None else
+                                     {"folds": args.folds, "fold": args.fold}))
+        except ValueError as err:
+            print(f"diagnosis: error: --folds: {err}", file=sys.stderr)
+            return 2
+    else:
+        print(f"splits of the CNN's training run ({Path(args.cnn_checkpoint).parent.parent})")
     data = load_arrays(args.data[0], references=has_references)
     vibration = None
     if args.noise_on == "vibration":  # on the true references, before any measurement
@@ -490,17 +502,6 @@ def main(argv=None) -> int:
               vibration)
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
-    frac = tuple(args.fractions)
-    if split is None:
-        try:
-            split = split_records(args.data[0], frac, seed=args.seed, by=args.split_by,
-                                  **({} if args.folds is None else
-                                     {"folds": args.folds, "fold": args.fold}))
-        except ValueError as err:
-            print(f"diagnosis: error: --folds: {err}", file=sys.stderr)
-            return 2
-    else:
-        print(f"splits of the CNN's training run ({Path(args.cnn_checkpoint).parent.parent})")
     rows = []
     predictions = {}  # every method's scores and decisions on the test records
     sources = {"operating": provenance([args.cnn_operating_checkpoint]

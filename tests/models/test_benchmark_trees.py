@@ -76,3 +76,15 @@ def test_the_strong_settings_refuse_what_they_cannot_do(schema2_dataset, tmp_pat
                     "--methods", "trees", *flags])
     assert stop.value.code == 2 and flags[0] in capsys.readouterr().err
     assert not (tmp_path / "out").exists()
+
+
+def test_bad_folds_are_refused_before_any_output(schema2_dataset, tmp_path,  # noqa: F811
+                                                capsys):
+    """A fold the file cannot make is one line and exit 2, before the records are read and
+    before the output folder exists."""
+    bench = load_benchmark("diagnosis")
+    out = tmp_path / "out"
+    assert bench.main(["--data", str(schema2_dataset), "--out", str(out), "--split-by", "unit",
+                       "--methods", "trees", "--folds", "5", "--fold", "7"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and err[0].startswith("diagnosis: error: --folds") and not out.exists()
