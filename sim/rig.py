@@ -533,6 +533,10 @@ class NamedRig:
         empty where it publishes none.
     notes : str
         Where the numbers come from, and what is not known.
+    healthy_modes : tuple of float
+        The housing's modes [Hz] identified from the rig's healthy recording alone
+        (``datasets.rig_modes.healthy_housing_modes``, docs/RIG_CLASSIFIER.md "v4"),
+        where the project holds one; empty otherwise.
     """
 
     name: str
@@ -540,6 +544,7 @@ class NamedRig:
     operating_points: tuple = ()
     fault_sizes: tuple = ()
     notes: str = ""
+    healthy_modes: tuple = ()
 
     def at(self, label: str, **overrides) -> RigCase:
         """The case at one of :attr:`operating_points` (by ``label``), with overrides."""
@@ -636,7 +641,11 @@ def load_rig(name: str, **overrides) -> NamedRig:
     points = tuple(_point(p) for p in data.pop("operating_points", None) or ())
     sizes = tuple(_lengths(s) for s in data.pop("fault_sizes", None) or ())
     notes = str(data.pop("notes", ""))
+    modes = data.pop("healthy_modes", None) or ()
+    if not all(isinstance(f, (int, float)) and f > 0 for f in modes):
+        raise ParameterError(f"rig {name}: healthy_modes = {modes!r} is invalid: accepted a "
+                             "list of frequencies > 0 Hz")
     data.pop("rig", None)
     case = RigCase.from_dict({"name": name, **_point(data), **overrides})
     return NamedRig(name=name, case=case, operating_points=points, fault_sizes=sizes,
-                    notes=notes)
+                    notes=notes, healthy_modes=tuple(float(f) for f in modes))

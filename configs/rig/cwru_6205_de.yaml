@@ -20,6 +20,11 @@ sensor_angle_deg: 0.0  # the load (the weight, 6 o'clock) and the sensor (12 o'c
 resonances:
   - {frequency: 3450.0, damping_ratio: 0.05, modal_mass: 1.0}
   - {frequency: 2800.0, damping_ratio: 0.05, modal_mass: 2.0}
+# The housing's modes identified from the healthy recording alone (97.mat's first 5 s,
+# tests/data/cwru_97_de.npz) by datasets.rig_modes.healthy_housing_modes, issue 40's rule
+# (docs/RIG_CLASSIFIER.md, "v4"); tests/datasets/test_rig_modes.py checks these are what
+# it gives. No fault recording was read to set them.
+healthy_modes: [4936.5, 1051.8, 2997.1]
 operating_points:  # motor load and the data centre's shaft speed
   - {label: 0hp, shaft_speed_rpm: 1797}
   - {label: 1hp, shaft_speed_rpm: 1772}

@@ -43,3 +43,34 @@ def test_bad_input_is_refused():
         healthy_housing_modes(np.zeros(100), 12000.0)
     with pytest.raises(ValueError, match="low_hz"):
         healthy_housing_modes(np.zeros(8192), 12000.0, low_hz=7000.0)
+
+
+def test_the_cwru_rig_s_healthy_modes_are_what_its_healthy_recording_gives():
+    """configs/rig/cwru_6205_de.yaml's healthy_modes are the identification on the
+    project's excerpt of the healthy recording 97.mat, within one Welch bin."""
+    from pathlib import Path
+
+    import sim
+
+    excerpt = np.load(Path(__file__).resolve().parents[1] / "data" / "cwru_97_de.npz")
+    assert str(excerpt["condition"]) == "healthy"
+    found = healthy_housing_modes(excerpt["signal"], float(excerpt["fs"]))
+    stored = sim.load_rig("cwru_6205_de").healthy_modes
+    bin_hz = float(excerpt["fs"]) / 4096
+    np.testing.assert_allclose(stored, found, atol=bin_hz)
+    assert sim.load_rig("mfpt").healthy_modes == ()  # no healthy MFPT recording is held
+
+
+def test_a_bad_healthy_modes_field_is_refused(tmp_path, monkeypatch):
+    import shutil
+
+    import sim
+    import sim.rig
+
+    shutil.copy(sim.rig.rig_dir() / "cwru_6205_de.yaml", tmp_path / "bad.yaml")
+    text = (tmp_path / "bad.yaml").read_text().replace(
+        "healthy_modes: [4936.5, 1051.8, 2997.1]", "healthy_modes: [4936.5, -3]")
+    (tmp_path / "bad.yaml").write_text(text)
+    monkeypatch.setattr(sim.rig, "rig_dir", lambda: tmp_path)
+    with pytest.raises(sim.ParameterError, match=r"rig bad: healthy_modes = .*> 0 Hz"):
+        sim.load_rig("bad")
