@@ -67,17 +67,18 @@ def _log(msg: str) -> None:
 
 
 def simulate(n: int, seed: int, *, realism: bool, first_index: int, cache: Path | None,
-             tag: str, duration: float, knocks: bool = True) -> list:
+             tag: str, duration: float, knocks: bool = True, modes: str = "yaml") -> list:
     """Simulated records, read from ``cache`` where it holds them."""
     name = f"{tag}_{n}_{seed}_{first_index}_{duration}" + ("" if knocks or not realism
-                                                           else "_noknocks")
+                                                           else "_noknocks") \
+        + ("" if modes == "yaml" else f"_modes-{modes}")
     path = None if cache is None else cache / f"{name}.pkl"
     if path is not None and path.is_file():
         with open(path, "rb") as fh:
             return pickle.load(fh)
     t = time.time()
     records = rig_records.generate(n, seed, realism=realism, first_index=first_index,
-                                   duration=duration, knocks=knocks)
+                                   duration=duration, knocks=knocks, modes=modes)
     _log(f"{tag}: {len(records)} records in {time.time() - t:.0f} s")
     if path is not None:
         path.parent.mkdir(parents=True, exist_ok=True)
@@ -154,12 +155,13 @@ def select(train: list, val: list, seed: int,
 
 def train(args) -> tuple[RigClassifier, RigClassifier, dict]:
     cache = args.cache
-    train_recs = simulate(args.n_train, args.seed, realism=True, first_index=0, cache=cache,
-                          tag="train", duration=args.duration, knocks=args.knocks)
-    val_recs = simulate(args.n_val, args.seed, realism=True, first_index=10_000, cache=cache,
-                        tag="val", duration=args.duration, knocks=args.knocks)
-    nominal = simulate(args.n_nominal, args.seed, realism=False, first_index=0, cache=cache,
-                       tag="nominal", duration=args.duration)
+    modes = {"cache": cache, "duration": args.duration, "modes": args.modes}
+    train_recs = simulate(args.n_train, args.seed, realism=True, first_index=0, tag="train",
+                          knocks=args.knocks, **modes)
+    val_recs = simulate(args.n_val, args.seed, realism=True, first_index=10_000, tag="val",
+                        knocks=args.knocks, **modes)
+    nominal = simulate(args.n_nominal, args.seed, realism=False, first_index=0,
+                       tag="nominal", **modes)
     chosen, rows = select(train_recs, val_recs, args.seed, args.false_alarm_budget)
     _log(f"chosen on simulated validation: {chosen['window_s']} s, band "
          f"{chosen['band_hz']}, {chosen['model']}, healthy weight {chosen['healthy_weight']:g}")
@@ -173,14 +175,16 @@ def train(args) -> tuple[RigClassifier, RigClassifier, dict]:
     flat.inputs_.fs_range, flat.inputs_.shaft_hz_range = (real.inputs_.fs_range,
                                                           real.inputs_.shaft_hz_range)
     real.summary_.update(distribution="randomised (datasets.rig_records, realism=True, "
-                         f"knocks={args.knocks})",
+                         f"knocks={args.knocks}, modes={args.modes})",
                          seed=args.seed, n_per_class=args.n_train + args.n_val)
-    flat.summary_.update(distribution="nominal (datasets.rig_records, realism=False)",
+    flat.summary_.update(distribution="nominal (datasets.rig_records, realism=False, "
+                         f"modes={args.modes})",
                          seed=args.seed, n_per_class=args.n_nominal)
     selection = {"chosen": chosen, "candidates": rows, "train_records": len(train_recs),
                  "validation_records": len(val_recs), "nominal_records": len(nominal),
                  "record_duration_s": args.duration, "seed": args.seed,
-                 "knocks": args.knocks, "false_alarm_budget": args.false_alarm_budget}
+                 "knocks": args.knocks, "false_alarm_budget": args.false_alarm_budget,
+                 "modes": args.modes}
     return real, flat, selection
 
 
@@ -316,6 +320,10 @@ def main(argv=None) -> int:
     ap.add_argument("--no-false-alarm-budget", dest="false_alarm_budget",
                     action="store_const", const=None,
                     help="the most probable class, no budget (v1 and v2)")
+    ap.add_argument("--modes", choices=rig_records.MODES, default="yaml",
+                    help="where the housing modes are drawn around: the YAML's placements "
+                    "(v1-v3, read off the fault recordings), or v4's, from each rig's "
+                    "healthy recording alone (docs/RIG_CLASSIFIER.md)")
     args = ap.parse_args(argv)
     if args.false_alarm_budget is not None and not 0 <= args.false_alarm_budget < 1:
         ap.error(f"--false-alarm-budget {args.false_alarm_budget}: accepted 0 <= budget < 1")
@@ -331,7 +339,8 @@ def main(argv=None) -> int:
     real = RigClassifier.load(args.checkpoints / CHECKPOINT)
     flat = RigClassifier.load(args.checkpoints / NOMINAL)
     val = simulate(args.n_val, args.seed, realism=True, first_index=10_000,
-                   cache=args.cache, tag="val", duration=args.duration, knocks=args.knocks)
+                   cache=args.cache, tag="val", duration=args.duration, knocks=args.knocks,
+                   modes=args.modes)
     files = real_windows(args)
     results = {"source": "full recordings (--real)" if args.real else "tests/data excerpts",
                "window_s": real.window, "band_hz": real.band, "model": real.model,

@@ -107,13 +107,50 @@ def _log_uniform(rng, low, high):
     return float(math.exp(rng.uniform(math.log(low), math.log(high))))
 
 
-def _random_modes(rng, base: sim.RigCase, fs: float) -> tuple:
-    """1-4 housing modes: half the time the YAML's modes moved by up to -40/+60 %, else
-    anywhere between 800 Hz and 0.45 fs (log-uniform); damping 0.01-0.12, modal mass
+MODES = ("yaml", "healthy")
+"""Where the housing modes are drawn around (docs/RIG_CLASSIFIER.md): ``yaml``, the
+placements in ``configs/rig/*.yaml`` (v1-v3, read off the fault recordings' spectra);
+``healthy``, v4's, those identified from the rig's healthy recording alone
+(:attr:`sim.NamedRig.healthy_modes`), or, where none is held, nowhere in particular."""
+NOMINAL_DAMPING, NOMINAL_MODAL_MASS = 0.05, 1.0
+"""The nominal rig's modal damping and mass with ``modes="healthy"`` (the YAML's own
+guesses)."""
+
+
+def _modes_top(base: sim.RigCase, fs: float) -> float:
+    """The highest mode drawn [Hz]: 0.45 fs, and within what the rig's step resolves."""
+    return min(0.45 * fs, 0.9 / (8 * base.step))
+
+
+def _check_modes(modes: str) -> None:
+    if modes not in MODES:
+        raise ValueError(f"modes = {modes!r} is invalid: accepted one of {MODES}")
+
+
+def nominal_modes(named: sim.NamedRig, modes: str = "yaml") -> tuple:
+    """The nominal rig's housing modes: the YAML's (``yaml``); with ``healthy``, those
+    identified from the healthy recording at their frequencies, or where none is held
+    one mode at the log centre of 800 Hz and the top (:func:`_modes_top`)."""
+    _check_modes(modes)
+    if modes == "yaml":
+        return named.case.resonances
+    base = named.case
+    freqs = named.healthy_modes or (math.sqrt(800.0 * _modes_top(base, base.fs)),)
+    return tuple(sim.Resonance(frequency=float(f), damping_ratio=NOMINAL_DAMPING,
+                               modal_mass=NOMINAL_MODAL_MASS) for f in freqs)
+
+
+def _random_modes(rng, base: sim.RigCase, fs: float, healthy=None) -> tuple:
+    """1-4 housing modes: half the time the modes known (the YAML's, moved by up to
+    -40/+60 %; with ``healthy``, those identified from the healthy recording, moved by
+    x0.8-1.25), each kept with p 0.8, else anywhere between 800 Hz and 0.45 fs
+    (log-uniform; every time where ``healthy`` is empty); damping 0.01-0.12, modal mass
     0.3-5 kg."""
-    top = min(0.45 * fs, 0.9 / (8 * base.step))
-    if rng.random() < 0.5:
-        freqs = [r.frequency * _log_uniform(rng, 0.6, 1.6) for r in base.resonances]
+    top = _modes_top(base, fs)
+    known, spread = ((base.resonances and [r.frequency for r in base.resonances], (0.6, 1.6))
+                     if healthy is None else (list(healthy), (0.8, 1.25)))
+    if known and rng.random() < 0.5:
+        freqs = [f * _log_uniform(rng, *spread) for f in known]
         keep = rng.random(len(freqs)) < 0.8
         keep[rng.integers(len(freqs))] = True
         freqs = [f for f, k in zip(freqs, keep, strict=True) if k]
@@ -134,15 +171,18 @@ def _random_fault(rng, label: str, bearing: sim.Bearing) -> sim.Fault:
 
 
 def draw_case(rig: str, label: str, rng: np.random.Generator, *, realism: bool = True,
-              duration: float = 2.0, index: int = 0) -> sim.RigCase:
-    """The rig case of one record (module docstring: the two distributions)."""
+              duration: float = 2.0, index: int = 0, modes: str = "yaml") -> sim.RigCase:
+    """The rig case of one record (module docstring: the two distributions; ``modes``:
+    :data:`MODES`)."""
+    _check_modes(modes)
     named = sim.load_rig(rig)
     base = replace(named.case, duration=duration, settle_time=SETTLE_TIME,
                    name=f"{rig}/{label}")
     if not realism:
         point = named.operating_points[index % len(named.operating_points)]
         case = named.at(point["label"], fs=named.case.fs, duration=duration,
-                        settle_time=SETTLE_TIME, name=base.name)
+                        settle_time=SETTLE_TIME, name=base.name,
+                        resonances=nominal_modes(named, modes))
         if label == "healthy":
             return case
         sizes = named.fault_sizes or sim.load_rig("cwru_6205_de").fault_sizes
@@ -159,7 +199,8 @@ def draw_case(rig: str, label: str, rng: np.random.Generator, *, realism: bool =
                    radial_load=_log_uniform(rng, *LOAD_RANGE_N[rig]),
                    shaft_mass=_log_uniform(rng, 2.0, 20.0),
                    sensor_angle_deg=float(rng.uniform(-45.0, 45.0)),
-                   resonances=_random_modes(rng, base, base.fs),
+                   resonances=_random_modes(rng, base, base.fs, None if modes == "yaml"
+                                            else named.healthy_modes),
                    slip_rms=float(rng.uniform(0.002, 0.02)),
                    slip_bandwidth=float(rng.uniform(2.0, 20.0)),
                    seed=int(rng.integers(2 ** 62)))
@@ -240,13 +281,15 @@ def machine_knocks(rng: np.random.Generator, n: int, fs: float, level: float
 
 
 def generate_record(rig: str, label: str, seed: int, index: int, *, realism: bool = True,
-                    duration: float = 2.0, knocks: bool = True) -> RigRecord:
+                    duration: float = 2.0, knocks: bool = True,
+                    modes: str = "yaml") -> RigRecord:
     """One record: its case drawn (:func:`draw_case`), simulated, the sensor's additions
     (with :func:`machine_knocks` in :data:`IMPULSE_CHANCE` of them, unless ``knocks`` is
     False) and the user's speed reading drawn where ``realism``."""
     rng = record_rng(seed, rig, label, index)
     for attempt in range(MAX_DRAWS):
-        case = draw_case(rig, label, rng, realism=realism, duration=duration, index=index)
+        case = draw_case(rig, label, rng, realism=realism, duration=duration, index=index,
+                         modes=modes)
         try:
             x = sim.simulate_rig(case).housing_accel
             break
@@ -273,7 +316,7 @@ def generate_record(rig: str, label: str, seed: int, index: int, *, realism: boo
 
 def generate(n_per_class: int, seed: int, *, rigs=RIGS, realism: bool = True,
              duration: float = 2.0, first_index: int = 0, knocks: bool = True,
-             progress=None) -> list[RigRecord]:
+             progress=None, modes: str = "yaml") -> list[RigRecord]:
     """``n_per_class`` records of every class on every rig, indices ``first_index``
     onwards (disjoint index ranges give disjoint records under one seed)."""
     if not (isinstance(n_per_class, int) and n_per_class >= 1):
@@ -283,7 +326,7 @@ def generate(n_per_class: int, seed: int, *, rigs=RIGS, realism: bool = True,
         for label in CLASSES:
             for i in range(first_index, first_index + n_per_class):
                 out.append(generate_record(rig, label, seed, i, realism=realism,
-                                           duration=duration, knocks=knocks))
+                                           duration=duration, knocks=knocks, modes=modes))
                 if progress is not None:
                     progress(len(out))
     return out

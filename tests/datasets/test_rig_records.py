@@ -41,3 +41,89 @@ def test_windows_and_refusals():
         rr.record_rng(0, "nope", "healthy", 0)
     with pytest.raises(ValueError, match="label"):
         rr.record_rng(0, "mfpt", "cage", 0)
+
+
+def test_v4_draws_the_modes_around_the_healthy_recording_s_or_nowhere_in_particular():
+    """modes="healthy" (docs/RIG_CLASSIFIER.md, "v4"): CWRU's records take the modes
+    identified from its healthy recording, each moved by x0.8-1.25, or 1-4 modes anywhere
+    in 800 Hz-0.45 fs; MFPT's, which holds no healthy recording, the latter every time;
+    nothing of the YAML's fault-read placements. The nominal rigs take the identified
+    modes, or one at the range's log centre."""
+    import sim
+
+    identified = np.array(sim.load_rig("cwru_6205_de").healthy_modes)
+    yaml_modes = [r.frequency for r in sim.load_rig("cwru_6205_de").case.resonances]
+    near, anywhere = 0, 0
+    for i in range(40):
+        case = rr.draw_case("cwru_6205_de", "healthy",
+                            rr.record_rng(2, "cwru_6205_de", "healthy", i), modes="healthy")
+        f = np.array([r.frequency for r in case.resonances])
+        ratios = f[:, None] / identified[None, :]
+        if len(f) <= 3 and np.all(np.any((ratios >= 0.8) & (ratios <= 1.25), axis=1)):
+            near += 1
+        else:
+            anywhere += 1
+        assert np.all((f >= 800.0 * 0.8) & (f <= 0.45 * case.fs))
+        assert not any(np.isclose(f, m).any() for m in yaml_modes)
+    assert near >= 10 and anywhere >= 10  # about half each (binomial, 40 draws)
+    top = min(0.45 * sim.load_rig("mfpt").case.fs, 0.9 / (8 * sim.load_rig("mfpt").case.step))
+    for i in range(10):
+        case = rr.draw_case("mfpt", "outer", rr.record_rng(2, "mfpt", "outer", i),
+                            modes="healthy")
+        assert 1 <= len(case.resonances) <= 4
+        assert all(800.0 <= r.frequency <= top for r in case.resonances)
+    nominal = rr.draw_case("cwru_6205_de", "ball", rr.record_rng(2, "cwru_6205_de", "ball", 0),
+                           realism=False, modes="healthy")
+    np.testing.assert_array_equal([r.frequency for r in nominal.resonances], identified)
+    mfpt = rr.draw_case("mfpt", "ball", rr.record_rng(2, "mfpt", "ball", 0), realism=False,
+                        modes="healthy")
+    assert [r.frequency for r in mfpt.resonances] == pytest.approx([np.sqrt(800.0 * top)])
+    # the YAML's draws are those of before (v1-v3's records)
+    assert rr.draw_case("mfpt", "inner", rr.record_rng(1, "mfpt", "inner", 0)) == rr.draw_case(
+        "mfpt", "inner", rr.record_rng(1, "mfpt", "inner", 0), modes="yaml")
+    with pytest.raises(ValueError, match="modes = 'fault'"):
+        rr.draw_case("mfpt", "inner", rr.record_rng(1, "mfpt", "inner", 0), modes="fault")
+
+
+def test_v4_s_training_reads_no_recording(tmp_path, monkeypatch):
+    """benchmarks/rig_real.py --train --modes healthy with every file under tests/data and
+    the shared real-data folder unreadable (any open of one raises): it still trains and
+    writes its checkpoints and selection."""
+    import builtins
+    import io
+    from pathlib import Path
+
+    from tests.conftest import load_benchmark
+
+    root = Path(__file__).resolve().parents[2]
+    guarded = [root / "tests" / "data", root.parent / "shared" / "data" / "real"]
+
+    def is_guarded(path) -> bool:
+        try:
+            path = Path(path).resolve()
+        except TypeError:
+            return False
+        return any(path.is_relative_to(g) for g in guarded)
+
+    real_open, real_io_open = builtins.open, io.open
+
+    def refusing(opener):
+        def guarded_open(file, *args, **kwargs):
+            if isinstance(file, (str, Path)) and is_guarded(file):
+                raise PermissionError(f"{file}: a recording, unreadable in this test")
+            return opener(file, *args, **kwargs)
+        return guarded_open
+
+    monkeypatch.setattr(builtins, "open", refusing(real_open))
+    monkeypatch.setattr(io, "open", refusing(real_io_open))
+    bench = load_benchmark("rig_real")
+    assert bench.main(["--train", "--modes", "healthy", "--n-train", "2", "--n-val", "1",
+                       "--n-nominal", "1", "--duration", "1.0", "--out", str(tmp_path / "out"),
+                       "--checkpoints", str(tmp_path / "ckpt")]) == 0
+    assert (tmp_path / "ckpt" / bench.CHECKPOINT).is_file()
+    import json
+    selection = json.loads((tmp_path / "out" / "selection.json").read_text())
+    assert selection["modes"] == "healthy"
+    # and the guard is live: reading an excerpt is refused
+    with pytest.raises(PermissionError):
+        np.load(root / "tests" / "data" / "cwru_97_de.npz")
