@@ -63,7 +63,6 @@ from benchmarks.support.methods import (  # noqa: E402
     add_baseline_arguments,
     baseline_argument_error,
     checkpoint_splits,
-    loaded_cnn,
     methods,
     read_orders,
     takes_any_length,
@@ -163,9 +162,8 @@ def run_split(data, train, test, args, snrs, label, checkpoints=(), val=None, po
     tuned_on = ("fit" if not checkpoints else "train.py (validation crops)" if tune_on is None
                 else "validation at each row's SNR, read as scored" if tune_matched
                 else f"validation at {args.cnn_tune_snr} dB, read as scored")
-    # loaded_cnn as this module holds it at call time (a test may stand in for it)
     chosen = methods(data["base_case"], args, checkpoints, "references" in data,
-                     data.get("orders"), data.get("trees_orders", ()), loaded_cnn)
+                     data.get("orders"), data.get("trees_orders", ()))
     held_out = val is not None and len(val) and args.baselines_fit_on == "train" \
         and not args.on_validation  # validation records no baseline is fitted on
 

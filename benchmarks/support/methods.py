@@ -69,15 +69,13 @@ def loaded_cnn(checkpoint, args):
 
 
 def methods(case, args, checkpoints=(), references: bool = False, orders=None,
-            trees_orders=(), load_cnn=None):
+            trees_orders=()):
     """The diagnosers of ``--methods``. ``references``: the records carry their healthy
     references (the trees read their change against it, the coherence baseline each
     record against its own); ``orders``: the waviness orders the dataset draws, which the
     coherence baseline's signatures span (None: the seed paper's order 8 alone);
-    ``trees_orders``: those whose lines the trees read (``--trees-orders``);
-    ``load_cnn``: what reads a checkpoint's CNN, ``(checkpoint, args) -> diagnoser``
-    (None: :func:`loaded_cnn`; ``benchmarks/diagnosis.py`` passes the one its own
-    namespace holds)."""
+    ``trees_orders``: those whose lines the trees read (``--trees-orders``); a
+    checkpoint's CNN is read by :func:`loaded_cnn`."""
     from models.classical.coherence import CoherenceDiagnoser
     from models.classical.envelope import EnvelopeDiagnoser
     from models.classical.spectrum_trees import SpectrumTreeDiagnoser
@@ -85,13 +83,11 @@ def methods(case, args, checkpoints=(), references: bool = False, orders=None,
     from models.learned.cnn_diagnoser import CNNDiagnoser
     from models.learned.cnn_ensemble import CNNEnsemble
 
-    load = loaded_cnn if load_cnn is None else load_cnn
-
     def cnn():  # loaded only when asked for: the baselines may run beside its training
         if len(checkpoints) > 1:
-            return CNNEnsemble([load(c, args) for c in checkpoints])
+            return CNNEnsemble([loaded_cnn(c, args) for c in checkpoints])
         if checkpoints:
-            return load(checkpoints[0], args)
+            return loaded_cnn(checkpoints[0], args)
         return CNNDiagnoser(window=args.window, hop=args.window // 2, epochs=args.epochs,
                             seed=args.seed)
 

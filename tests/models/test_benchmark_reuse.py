@@ -67,7 +67,9 @@ def test_matched_tuning_reads_the_validation_records_once_per_snr(
         schema2_dataset, checkpoint, tmp_path, monkeypatch, torch_one_thread):  # noqa: F811
     bench = load_benchmark("diagnosis")
     read = []  # the records the CNN's network read, call by call
-    loaded = bench.loaded_cnn
+    import benchmarks.support.methods as support
+
+    loaded = support.loaded_cnn
 
     def spied(ckpt, args):
         cnn = loaded(ckpt, args)
@@ -78,7 +80,7 @@ def test_matched_tuning_reads_the_validation_records_once_per_snr(
             return outputs(records)
         cnn.record_outputs = record_outputs
         return cnn
-    monkeypatch.setattr(bench, "loaded_cnn", spied)
+    monkeypatch.setattr(support, "loaded_cnn", spied)  # where methods() looks it up
     out = tmp_path / "bench"
     assert bench.main(["--data", str(schema2_dataset), "--out", str(out), "--split-by", "unit",
                        "--cnn-checkpoint", str(checkpoint), "--cnn-hop", "256",
