@@ -141,7 +141,8 @@ def family_features(records: Records, case: sim.Case, harmonics: int = 5,
         ``levels``: (n, 3 components, 2 spectra, harmonics, 2) dB over the
         local background (line, strongest sideband); ``excess``: (n, 3)
         excess envelope power of each family [(rad/s)^2]; ``impulsive``:
-        (n, 2) kurtosis and crest factor of the fluctuation.
+        (n, 2) kurtosis and crest factor of the fluctuation; ``spectra``: the
+        frequencies [Hz] and the (n, bins) envelope and power spectra they were read in.
     """
     x = analysis.fluctuation(records.signals)
     f, p_spec = analysis.power_spectrum(records.signals, records.fs)
@@ -160,7 +161,8 @@ def family_features(records: Records, case: sim.Case, harmonics: int = 5,
     sd = x.std(axis=1) + 1e-300
     impulsive = np.column_stack([scipy.stats.kurtosis(x, axis=1),
                                  np.abs(x).max(axis=1) / sd])
-    return {"levels": levels, "excess": excess, "impulsive": impulsive}
+    return {"levels": levels, "excess": excess, "impulsive": impulsive,
+            "spectra": (f, p_env, p_spec)}
 
 
 class EnvelopeDiagnoser:

@@ -223,17 +223,17 @@ def waviness_groups(case: sim.Case, orders) -> list[tuple[str, int, tuple[float,
             for n, lines in by_order.items()]
 
 
-def spectrum_waviness(records: Records, case: sim.Case, orders, slip: float, min_hz: float
-                      ) -> np.ndarray:
+def spectrum_waviness(records: Records, case: sim.Case, orders, slip: float, min_hz: float,
+                      spectra) -> np.ndarray:
     """Each waviness group's strongest line and excess power (as :func:`order_features`'
     ``waviness``) in the envelope spectrum and the power spectrum, (n, 2, groups, 2), at
-    the carrier frequency each record's mean IAS gives."""
+    the carrier frequency each record's mean IAS gives; ``spectra``: those of
+    :func:`models.classical.envelope.family_features` (frequencies, envelope, power)."""
     groups = waviness_groups(case, orders)
     out = np.zeros((len(records), 2, len(groups), 2))
     if not groups:
         return out
-    f, p_spec = analysis.power_spectrum(records.signals, records.fs)
-    _, p_env = analysis.envelope_spectrum(records.signals, records.fs)
+    f, p_env, p_spec = spectra
     for i, x in enumerate(records.signals):
         carrier = carrier_frequencies(case, float(x.mean())).carrier
         for s, p in enumerate((p_env[i], p_spec[i])):
@@ -291,7 +291,8 @@ def record_features(records: Records, case: sim.Case, harmonics: int = 5, slip: 
     names += ["kurtosis [-]", "crest factor [dB]"]
     groups = waviness_groups(case, orders)
     if groups:
-        waviness = np.concatenate([spectrum_waviness(records, case, orders, slip, min_hz),
+        waviness = np.concatenate([spectrum_waviness(records, case, orders, slip, min_hz,
+                                                     fam["spectra"]),
                                    order["waviness"][:, None]], axis=1)
         for s, (g, (part, n, _)) in itertools.product(range(len(spectra)),
                                                       enumerate(groups)):
