@@ -9,9 +9,10 @@ one thread), each dataset's first ``--records`` records with their labels are ma
 integrator, :mod:`sim.batch`), twice: with ``signal.integrator=rk4`` (today's path, the
 reference) and with ``signal.integrator=imex`` (:mod:`sim.imex`). The two take turns,
 ``--repeats`` times, on the same records (both compiled first). Printed per dataset: the
-median CPU seconds of each, the records per CPU second, their ratio (the issue's target:
-at least 2), the projection to 10,000 records on 2 cores (the CPU time a record takes,
-times 10,000, over 2), and how far the IMEX records stand from the RK4 ones: the largest
+median CPU seconds of each, the records per CPU second, their ratio, the ratio repeat by
+repeat and its median (the figure held to the issue's target: at least 2), the
+projection to 10,000 records on 2 cores (the CPU time a record takes, times 10,000, over
+2), and how far the IMEX records stand from the RK4 ones: the largest
 relative difference of a record's vibratory RMS and of its 12 strongest spectral lines
 [dB] (the equality the issue asks, over these records; ``docs/SPEED.md`` holds the full
 table).
@@ -135,8 +136,13 @@ def main(argv=None) -> int:
             hours = t / args.records * PROJECTED_RECORDS / CORES / 3600
             print(f"| {name} | {t:.2f} | {args.records / t:.3f} | {base / t:.2f} "
                   f"| {hours:.2f} h |")
-        ratio = base / float(np.median(seconds["imex"]))
+        # each repeat's two runs stand side by side in time, so their ratio sees the
+        # shared machine's load alike; the median of those ratios is the figure
+        paired = np.array(seconds["rk4"]) / np.array(seconds["imex"])
+        ratio = float(np.median(paired))
         worst = min(worst, ratio)
+        print(f"\nimex / rk4 records per CPU second, repeat by repeat: "
+              f"{', '.join(f'{r:.2f}' for r in paired)}; median {ratio:.2f}")
         print(f"\nimex against rk4, over these records: vibratory RMS within "
               f"{100 * max(rms):.3f} %, the 12 strongest lines within {max(lines):.3f} dB")
     print(f"\nimex: at least {worst:.2f} x rk4's records per CPU second (target >= "

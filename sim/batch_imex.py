@@ -40,20 +40,31 @@ def imex_lanes(runs) -> tuple:
 
 
 @numba.njit(cache=True, inline="always")
-def _solve4_lanes(m, x, f):
-    """:func:`sim.imex._solve4` for ``(4, 4, B)`` systems ``m`` and right-hand sides
-    ``x (4, B)``, the same operations in the same order, the records innermost (where the
-    compiler vectorises); ``f`` is scratch ``(B,)``."""
-    B = x.shape[1]
+def _factor4_lanes(m, f):
+    """:func:`sim.imex._factor4` for ``(4, 4, B)`` systems ``m``, the same operations in
+    the same order, the records innermost (where the compiler vectorises); ``f`` is
+    scratch ``(B,)``."""
+    B = m.shape[2]
     for col in range(4):
         for r in range(col + 1, 4):
             for b in range(B):
                 f[b] = m[r, col, b] / m[col, col, b]
-            for c in range(col, 4):
+            for c in range(col + 1, 4):
                 for b in range(B):
                     m[r, c, b] -= f[b] * m[col, c, b]
             for b in range(B):
-                x[r, b] -= f[b] * x[col, b]
+                m[r, col, b] = f[b]
+
+
+@numba.njit(cache=True, inline="always")
+def _substitute4_lanes(m, x):
+    """:func:`sim.imex._substitute4` for ``(4, 4, B)`` factors ``m`` and right-hand sides
+    ``x (4, B)``, in place, the same operations in the same order."""
+    B = x.shape[1]
+    for col in range(4):
+        for r in range(col + 1, 4):
+            for b in range(B):
+                x[r, b] -= m[r, col, b] * x[col, b]
     for r in range(3, -1, -1):
         for c in range(r + 1, 4):
             for b in range(B):
@@ -84,7 +95,7 @@ def batch_imex(Q, V, t0, dt, n_steps, rec_kind, rec_dof, rec_offset, arrays, lan
     QS, VT = np.empty((n, B)), np.empty((n, B))  # the stage's positions; a sum's scratch
     aq, av = np.empty((n_p, 4, B)), np.empty((n_p, 4, B))
     stiff = np.zeros((n_p, 3, B))
-    jac, rhs, f = np.empty((4, 4, B)), np.empty((4, B)), np.empty(B)
+    lu, rhs, f = np.empty((n_p, 4, 4, B)), np.empty((4, B)), np.empty(B)
     dq = np.zeros((4 * n_p, B))
     status = np.zeros(B, dtype=np.int64)
     done = np.full(B, n_steps, dtype=np.int64)
@@ -151,11 +162,22 @@ def batch_imex(Q, V, t0, dt, n_steps, rec_kind, rec_dof, rec_offset, arrays, lan
                             QS[i, b] = QS[i, b] + gdt * Vs[i, b]
                 dq[:, :] = 0.0
                 for it in range(newton):
-                    stiff[:, :, :] = 0.0
-                    batch_accelerations(ts, QS, Vs, As, WT, X, force, masses, k_ptr, k_idx,
-                                        k_val, c_ptr, c_idx, c_val, m_idx, m_coef, m_k, m_c,
-                                        m_phase, m_fourier, m_rate, b_index, b_params, faults,
-                                        fault_start, fault_ball, on_planet, fx, stiff)
+                    # The Jacobian is the step's: the balls' tangent stiffness and the
+                    # factors at its first implicit stage, kept for the later ones
+                    fresh = s == 1 and it == 0
+                    if fresh:
+                        stiff[:, :, :] = 0.0
+                        batch_accelerations(ts, QS, Vs, As, WT, X, force, masses, k_ptr,
+                                            k_idx, k_val, c_ptr, c_idx, c_val, m_idx, m_coef,
+                                            m_k, m_c, m_phase, m_fourier, m_rate, b_index,
+                                            b_params, faults, fault_start, fault_ball,
+                                            on_planet, fx, stiff)
+                    else:
+                        batch_accelerations(ts, QS, Vs, As, WT, X, force, masses, k_ptr,
+                                            k_idx, k_val, c_ptr, c_idx, c_val, m_idx, m_coef,
+                                            m_k, m_c, m_phase, m_fourier, m_rate, b_index,
+                                            b_params, faults, fault_start, fault_ball,
+                                            on_planet, fx, None)
                     if it > 0:
                         dq[:, :] = 0.0
                     for p in range(n_p):  # each planet's Newton step, over the records
@@ -164,18 +186,22 @@ def batch_imex(Q, V, t0, dt, n_steps, rec_kind, rec_dof, rec_offset, arrays, lan
                             for b in range(B):
                                 rhs[a, b] = masses[i, b] * (As[i, b]
                                                             - (Vs[i, b] - av[p, a, b]) * inv)
-                            for c in range(4):
-                                for b in range(B):
-                                    jac[a, c, b] = jac0[p, a, c, b]
-                        for a0, sign_a in ((0, 1.0), (2, -1.0)):
-                            for b0, sign_b in ((0, 1.0), (2, -1.0)):
-                                sg = sign_a * sign_b
-                                for b in range(B):
-                                    jac[a0, b0, b] += sg * stiff[p, 0, b]
-                                    jac[a0, b0 + 1, b] += sg * stiff[p, 1, b]
-                                    jac[a0 + 1, b0, b] += sg * stiff[p, 1, b]
-                                    jac[a0 + 1, b0 + 1, b] += sg * stiff[p, 2, b]
-                        _solve4_lanes(jac, rhs, f)
+                        if fresh:
+                            jac = lu[p]
+                            for a in range(4):
+                                for c in range(4):
+                                    for b in range(B):
+                                        jac[a, c, b] = jac0[p, a, c, b]
+                            for a0, sign_a in ((0, 1.0), (2, -1.0)):
+                                for b0, sign_b in ((0, 1.0), (2, -1.0)):
+                                    sg = sign_a * sign_b
+                                    for b in range(B):
+                                        jac[a0, b0, b] += sg * stiff[p, 0, b]
+                                        jac[a0, b0 + 1, b] += sg * stiff[p, 1, b]
+                                        jac[a0 + 1, b0, b] += sg * stiff[p, 1, b]
+                                        jac[a0 + 1, b0 + 1, b] += sg * stiff[p, 2, b]
+                            _factor4_lanes(jac, f)
+                        _substitute4_lanes(lu[p], rhs)
                         for a in range(4):
                             i = race[p, a]
                             for b in range(B):

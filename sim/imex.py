@@ -15,7 +15,10 @@ Math. 25, 1997, section 2.7), split by rows:
 
 Each implicit stage takes one Newton step per planet from the stage's explicit
 prediction: a 4 x 4 system of the races' constant linear stiffness and damping and the
-balls' tangent contact stiffness (:func:`sim.rhs.ball_set_stiffness`). The other
+balls' tangent contact stiffness (:func:`sim.rhs.ball_set_stiffness`), that stiffness
+and the system's factors taken at the step's first implicit stage and kept for its
+other two (a simplified Newton step: the contacts move too little within a step to
+need more; it saves a third of the step's time, ``experiments/imex_step_cost.py``). The other
 coordinates feel the races only through linear springs and dampers (the pins, the fits),
 so their accelerations are corrected for the Newton step exactly, without another
 right-hand side. Measured against RK4 in ``experiments/step_imex.py``; the cases where
@@ -149,20 +152,28 @@ def imex_refusal(model, q0: np.ndarray, dt: float) -> str | None:
 
 
 @numba.njit(cache=True, inline="always")
-def _solve4(m, b):
-    """Solve the 4 x 4 system ``m x = b`` in place (``b`` becomes x; ``m`` is overwritten)
-    by Gaussian elimination without pivoting. The races' Jacobian is a mass term plus
-    springs, contacts and dampers: its symmetric part is positive definite (the
-    rotating frame's terms are 1e-4 of the diagonal), where elimination needs no pivot.
-    Inline, as LAPACK's call costs more than the arithmetic at this size;
-    :func:`sim.batch_imex.batch_imex` repeats these operations in this order over its
-    records."""
+def _factor4(m):
+    """Factor the 4 x 4 matrix ``m`` in place, ``m = L U``, by Gaussian elimination
+    without pivoting: U on and above the diagonal, L's multipliers below it (its unit
+    diagonal implied). The races' Jacobian is a mass term plus springs, contacts and
+    dampers: its symmetric part is positive definite (the rotating frame's terms are
+    1e-4 of the diagonal), where elimination needs no pivot. Inline, as LAPACK's call
+    costs more than the arithmetic at this size; :func:`sim.batch_imex.batch_imex`
+    repeats these operations in this order over its records."""
     for col in range(4):
         for r in range(col + 1, 4):
             f = m[r, col] / m[col, col]
-            for c in range(col, 4):
+            for c in range(col + 1, 4):
                 m[r, c] -= f * m[col, c]
-            b[r] -= f * b[col]
+            m[r, col] = f
+
+
+@numba.njit(cache=True, inline="always")
+def _substitute4(m, b):
+    """Solve ``L U x = b`` in place (``b`` becomes x) from :func:`_factor4`'s ``m``."""
+    for col in range(4):
+        for r in range(col + 1, 4):
+            b[r] -= m[r, col] * b[col]
     for r in range(3, -1, -1):
         s = b[r]
         for c in range(r + 1, 4):
@@ -190,7 +201,7 @@ def imex(q, v, t0, dt, n_steps, rec_kind, rec_dof, rec_offset, args, arrays, new
     qs, vs, acc = np.empty(n), np.empty(n), np.empty(n)
     aq, av = np.empty((n_p, 4)), np.empty((n_p, 4))
     stiff = np.zeros((n_p, 3))
-    jac, rhs, dq = np.empty((4, 4)), np.empty(4), np.zeros(4 * n_p)
+    lu, rhs, dq = np.empty((n_p, 4, 4)), np.empty(4), np.zeros(4 * n_p)
     gdt = GAMMA * dt
     inv = 1.0 / gdt
     # What the step leaves constant, once: each planet's linear Jacobian
@@ -241,29 +252,44 @@ def imex(q, v, t0, dt, n_steps, rec_kind, rec_dof, rec_offset, args, arrays, new
                 for i in range(dq.shape[0]):
                     dq[i] = 0.0
                 for it in range(newton):
-                    stiff[:, :] = 0.0
-                    accelerations(ts, qs, vs, acc, k_ptr, k_idx, k_val, c_ptr, c_idx, c_val,
-                                  force, masses, m_idx, m_coef, m_k, m_c, m_phase, m_fourier,
-                                  m_rate, b_index, b_params, faults, work, fx, stiff)
+                    # The Jacobian is the step's: the balls' tangent stiffness and the
+                    # factors at its first implicit stage, kept for the later ones (a
+                    # stage moves the contacts too little to need its own)
+                    fresh = s == 1 and it == 0
+                    if fresh:
+                        stiff[:, :] = 0.0
+                        accelerations(ts, qs, vs, acc, k_ptr, k_idx, k_val, c_ptr, c_idx,
+                                      c_val, force, masses, m_idx, m_coef, m_k, m_c, m_phase,
+                                      m_fourier, m_rate, b_index, b_params, faults, work, fx,
+                                      stiff)
+                    else:
+                        accelerations(ts, qs, vs, acc, k_ptr, k_idx, k_val, c_ptr, c_idx,
+                                      c_val, force, masses, m_idx, m_coef, m_k, m_c, m_phase,
+                                      m_fourier, m_rate, b_index, b_params, faults, work, fx,
+                                      None)
                     if it > 0:
                         for i in range(dq.shape[0]):
                             dq[i] = 0.0
                     for p in range(n_p):
-                        # m (V - Av) / (gamma dt) = F(Q, V): its Jacobian in Q
+                        # m (V - Av) / (gamma dt) = F(Q, V), its Jacobian in Q
                         for a in range(4):
                             i = race[p, a]
                             rhs[a] = masses[i] * (acc[i] - (vs[i] - av[p, a]) * inv)
-                            for b in range(4):
-                                jac[a, b] = jac0[p, a, b]
-                        h0, h1, h2 = stiff[p, 0], stiff[p, 1], stiff[p, 2]
-                        for a0, sign_a in ((0, 1.0), (2, -1.0)):
-                            for b0, sign_b in ((0, 1.0), (2, -1.0)):
-                                sg = sign_a * sign_b
-                                jac[a0, b0] += sg * h0
-                                jac[a0, b0 + 1] += sg * h1
-                                jac[a0 + 1, b0] += sg * h1
-                                jac[a0 + 1, b0 + 1] += sg * h2
-                        _solve4(jac, rhs)
+                        if fresh:
+                            jac = lu[p]
+                            for a in range(4):
+                                for b in range(4):
+                                    jac[a, b] = jac0[p, a, b]
+                            h0, h1, h2 = stiff[p, 0], stiff[p, 1], stiff[p, 2]
+                            for a0, sign_a in ((0, 1.0), (2, -1.0)):
+                                for b0, sign_b in ((0, 1.0), (2, -1.0)):
+                                    sg = sign_a * sign_b
+                                    jac[a0, b0] += sg * h0
+                                    jac[a0, b0 + 1] += sg * h1
+                                    jac[a0 + 1, b0] += sg * h1
+                                    jac[a0 + 1, b0 + 1] += sg * h2
+                            _factor4(jac)
+                        _substitute4(lu[p], rhs)
                         for a in range(4):
                             i = race[p, a]
                             qs[i] += rhs[a]

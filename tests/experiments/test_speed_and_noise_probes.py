@@ -49,3 +49,13 @@ def test_the_mesh_slack_probe_measures_every_condition(tmp_path, capsys):
                                                "--out", str(out)]) == 0
     assert out.is_file() and json.loads(out.read_text())
     assert "20" in capsys.readouterr().out
+
+
+@pytest.mark.slow  # ~2 min: compiles the IMEX kernel four times over, each with a part out
+def test_the_imex_step_cost_probe_finds_every_part_and_prints_the_bound(capsys):
+    assert load_experiment("imex_step_cost").main(["--records", "1", "--steps", "10",
+                                                   "--repeats", "1"]) == 0
+    out = capsys.readouterr().out
+    for part in ("no_newton_rhs", "no_solve", "no_stiffness", "no_newton", "rk4"):
+        assert f"| {part} |" in out
+    assert "with no own work 3.33 x" in out and "at most 2.81 x" in out

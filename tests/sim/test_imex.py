@@ -16,6 +16,7 @@ import scipy.signal
 
 import sim
 from sim import imex
+from sim.batch_imex import _factor4_lanes, _substitute4_lanes
 from sim.integrate import prepare
 
 COMPOUND = (sim.Fault("localized_outer", planet=0, width=1e-3, depth=20e-6),
@@ -63,16 +64,22 @@ def test_the_tableau_is_third_order_with_rk4_s_explicit_stability():
 @numba.njit
 def _solve_copy(m, b):
     m, b = m.copy(), b.copy()
-    imex._solve4(m, b)
+    imex._factor4(m)
+    imex._substitute4(m, b)
     return b
+
+
+@numba.njit
+def _solve_lanes(m, b, f):
+    _factor4_lanes(m, f)
+    _substitute4_lanes(m, b)
 
 
 def test_the_4_by_4_solve_is_numpy_s():
     """On matrices like the races' Jacobian (a symmetric positive definite part, a small
-    skew part like the rotating frame's), the elimination without pivots is numpy's
-    solve; the batched version's lanes are the same numbers."""
-    from sim.batch_imex import _solve4_lanes
-
+    skew part like the rotating frame's), the factors without pivots solve as numpy's
+    solve does, and solve a second right-hand side too; the batched version's lanes are
+    the same numbers."""
     rng = np.random.default_rng(0)
     lanes_m, lanes_b, expected = [], [], []
     for _ in range(20):
@@ -85,8 +92,14 @@ def test_the_4_by_4_solve_is_numpy_s():
         expected.append(_solve_copy(m, b))
         np.testing.assert_allclose(expected[-1], np.linalg.solve(m, b), rtol=1e-9,
                                    atol=1e-12)
+    factors = np.array(lanes_m[0])
+    imex._factor4(factors)
+    for b in lanes_b[1:4]:  # the same factors, kept for later stages' right-hand sides
+        x = b.copy()
+        imex._substitute4(factors, x)
+        np.testing.assert_allclose(x, np.linalg.solve(lanes_m[0], b), rtol=1e-9, atol=1e-12)
     m, b = np.stack(lanes_m, axis=-1), np.stack(lanes_b, axis=-1)
-    numba.njit(lambda m, b, f: _solve4_lanes(m, b, f))(m, b, np.empty(b.shape[1]))
+    _solve_lanes(m, b, np.empty(b.shape[1]))
     np.testing.assert_array_equal(b.T, np.array(expected))
 
 
