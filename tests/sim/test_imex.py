@@ -175,6 +175,22 @@ def test_races_too_soft_to_follow_the_gearbox_are_refused():
         sim.simulate(_imex(soft))
 
 
+def test_races_just_inside_the_separation_rule_keep_the_record():
+    """Pins twice as soft bring the races' slowest mode to 2.58 times the explicit part's
+    fastest, just inside the rule's 2.5: accepted, and the record is RK4's (lines within
+    0.2 dB, RMS within 1 %) on the compound."""
+    case = sim.Case(faults=COMPOUND, signal=sim.Signal(duration=0.6))
+    soft = replace(case, bearing=replace(case.bearing,
+                                         pin_stiffness=case.bearing.pin_stiffness / 2))
+    run = prepare(_imex(soft))
+    assert imex.imex_refusal(run.model, run.q0, run.dt) is None
+    ref = sim.simulate(soft)
+    lines_db, rms = _lines_and_rms(ref.carrier_ias, sim.simulate(_imex(soft)).carrier_ias,
+                                   ref.fs)
+    assert abs(rms) < 0.01
+    assert lines_db < 0.2
+
+
 def test_a_bad_integrator_is_refused_naming_the_field():
     with pytest.raises(sim.ParameterError, match=r"signal.integrator = 'euler' is invalid: "
                        r"accepted one of \('rk4', 'imex'\)"):
