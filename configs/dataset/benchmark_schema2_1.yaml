@@ -5,7 +5,9 @@
 # default encoder, at 16 conditions, 600-1200 rpm x 100-500 N m
 # (operating=range_benchmark_2_1).
 #   python -m datasets.generate dataset=benchmark_schema2_1
-# About twice schema 2.0's benchmark per record (3.2 s against 1.6 s).
+# About twice schema 2.0's benchmark per record (3.2 s against 1.6 s), integrated by the
+# IMEX step (issue 42: equal to RK4 on what a classifier reads, docs/SPEED.md; amended on
+# 2026-12-25 before any record was read, docs/benchmark/DEFINITION_2_1.md).
 defaults:
   - /dataset/default@dataset
   - override /operating: range_benchmark_2_1
@@ -18,3 +20,4 @@ dataset:
 
 signal:
   duration: 3.2
+  integrator: imex
