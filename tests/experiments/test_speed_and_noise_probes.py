@@ -59,3 +59,33 @@ def test_the_imex_step_cost_probe_finds_every_part_and_prints_the_bound(capsys):
     for part in ("no_newton_rhs", "no_solve", "no_stiffness", "no_newton", "rk4"):
         assert f"| {part} |" in out
     assert "with no own work 3.33 x" in out and "at most 2.81 x" in out
+
+
+def test_the_integrators_probe_compares_the_records_two_work_directories_share(tmp_path,
+                                                                             capsys):
+    """Two directories of records, one a copy of the other with a line 1 dB (+12 %) up on
+    one record: the probe finds that record and its line, and nothing on the others."""
+    import json
+
+    probe = load_experiment("integrators_on_records")
+    fs = probe.FS
+    t = np.arange(16384) / fs
+    rng = np.random.default_rng(0)
+    for k, load in enumerate((100.0, 100.0, 500.0)):
+        signal = (13.0 + 1e-3 * np.sin(2 * math.pi * 255.0 * t)
+                  + 1e-4 * np.sin(2 * math.pi * 640.0 * t) + 1e-6 * rng.standard_normal(t.size))
+        record = {"signal": signal, "reference": signal,
+                  "label_contributions": np.zeros(6, np.float32),
+                  "meta": json.dumps({"operating": [800.0, load]})}
+        for side, gain in (("a", 1.0), ("b", 10 ** (1 / 20) if k == 1 else 1.0)):
+            (tmp_path / side).mkdir(exist_ok=True)
+            changed = dict(record, signal=signal + (gain - 1) * 1e-4
+                           * np.sin(2 * math.pi * 640.0 * t))
+            np.savez(tmp_path / side / f"{k:08d}.npz", **changed)
+    assert probe.main([str(tmp_path / "a"), str(tmp_path / "b")]) == 0
+    out = capsys.readouterr().out
+    assert "3 records in both" in out
+    line = next(row for row in out.splitlines() if row.startswith("| lines [dB]"))
+    assert line.split("|")[4].strip() == "00000001"
+    assert float(line.split("|")[3]) == pytest.approx(1.0, abs=0.05)
+    assert "| 100 | 2 | 1 |" in out and "| 500 | 1 | 0 |" in out
