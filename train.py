@@ -140,6 +140,16 @@ def build_data(cfg) -> dict:
                                folds=split.get("folds"), fold=int(split.get("fold", 0)))
     except ValueError as err:
         raise ConfigError(f"data: {err}") from None
+    if split.get("train_units") is not None or split.get("train_records") is not None:
+        from datasets.splits import subsample_train
+
+        try:  # a learning curve's point: val and test stay the whole split's
+            splits["train"] = subsample_train(paths, splits["train"],
+                                              records=split.get("train_records"),
+                                              units=split.get("train_units"),
+                                              seed=int(split.seed))
+        except ValueError as err:
+            raise ConfigError(f"data.split.{err}") from None
     for name in ("train", "val", "test"):
         if not splits[name].size:
             raise ConfigError(

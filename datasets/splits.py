@@ -530,6 +530,57 @@ def split_records(path_or_paths, fractions=(0.7, 0.15, 0.15), seed: int = 0,
     return _split_by_operating(table, frac, test_above_rpm, val_above_rpm)
 
 
+def subsample_train(path_or_paths, train, *, records: int | None = None,
+                    units: int | None = None, seed: int = 0) -> np.ndarray:
+    """A part of a training split, for a learning curve: fewer units, fewer records.
+
+    Parameters
+    ----------
+    path_or_paths : path or sequence of paths
+        The files ``train``'s global record ids index (as :func:`split_records`').
+    train : array of int
+        The training split's record ids.
+    records : int, optional
+        Keep this many of them (1 <= records <= those left after ``units``), drawn at
+        random.
+    units : int, optional
+        First keep the records of this many of the split's units (1 <= units <= its
+        units), drawn at random; a file of no units counts each record as one.
+    seed : int
+        The draws' seed; the same seed keeps the same part, and a smaller part of the
+        same seed is a subset of a larger one (both draw from one permutation).
+
+    Returns
+    -------
+    numpy.ndarray
+        The kept record ids, sorted.
+
+    Raises
+    ------
+    ValueError
+        If ``records`` or ``units`` is outside its range (the message names it).
+    """
+    kept = np.sort(np.asarray(train, dtype=np.int64))
+    rng = np.random.default_rng(np.random.SeedSequence([seed, 0x5EB]))
+    if units is not None:
+        groups = read_table(path_or_paths).unit_group[kept]
+        present = np.unique(groups)
+        if isinstance(units, bool) or not isinstance(units, (int, np.integer)) \
+                or not 1 <= units <= present.size:
+            raise ValueError(f"train_units = {units!r}: accepted an integer 1 <= train_units "
+                             f"<= {present.size} (the training split's units)")
+        chosen = rng.permutation(present)[:units]
+        kept = kept[np.isin(groups, chosen)]
+    if records is not None:
+        if isinstance(records, bool) or not isinstance(records, (int, np.integer)) \
+                or not 1 <= records <= kept.size:
+            raise ValueError(f"train_records = {records!r}: accepted an integer 1 <= "
+                             f"train_records <= {kept.size} (the training records"
+                             f"{' of those units' if units is not None else ''})")
+        kept = np.sort(rng.permutation(kept)[:records])
+    return kept
+
+
 def refuse_self_referencing_file(path, block: int = 256) -> None:
     """Refuse a dataset file in which a record's healthy reference is an exact copy of a
     record (:func:`refuse_shared_references` over the whole file, ``block`` rows in memory

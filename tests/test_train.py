@@ -546,3 +546,33 @@ def test_a_run_read_against_each_records_stored_reference(schema2_dataset, tmp_p
                                                 "data.record_spectrum"):
         train.train(compose_train(schema2_dataset, "data.split.by=unit",
                                   "data.healthy_reference=stored"), tmp_path / "bad")
+
+
+def test_the_learning_curve_trains_each_part_and_draws_it(learnable, tmp_path, capsys):
+    """benchmarks/learning_curve.py: a run per part of the training split (records, units,
+    all), validation and test the whole split's; every part checked before any run."""
+    curve = load_benchmark("learning_curve")
+    common = [f"data.paths=[{learnable}]", "data.batch_size=16", "model=wdcnn_small",
+              "trainer.max_epochs=1", "trainer.patience=null", "trainer.progress=false",
+              "trainer.device=cpu"]
+    assert curve.main(["--out", str(tmp_path / "x"), "--records", "100000", *common]) == 2
+    assert "train_records = 100000: accepted an integer" in capsys.readouterr().err
+    assert not (tmp_path / "x").exists()
+    out = tmp_path / "curve"
+    assert curve.main(["--out", str(out), "--records", "20", "40", "--units", "30",
+                       *common]) == 0
+    result = json.loads((out / "learning_curve.json").read_text())
+    full = len(json.loads((out / "all" / "splits.json").read_text())["train"])
+    assert [p["n_train_records"] for p in result["records"]] == [20, 40]
+    # a file without units counts each record as one
+    assert result["units"][0]["n_train_units"] == result["units"][0]["n_train_records"] == 30
+    assert result["all"]["n_train_records"] == full > 40
+    vals = {json.dumps(json.loads((out / p / "splits.json").read_text())["val"])
+            for p in ("records_20", "units_30", "all")}
+    assert len(vals) == 1  # the same validation records at every point
+    for p in result["records"] + result["units"] + [result["all"]]:
+        assert 0.0 <= p["val_exact_match"] <= 1.0 and p["best_epoch"] == 1
+    assert result["slope_per_doubling"] == pytest.approx(
+        (result["all"]["val_exact_match"] - result["records"][1]["val_exact_match"])
+        / np.log2(full / 40))
+    assert (out / "learning_curve.png").stat().st_size > 0

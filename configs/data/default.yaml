@@ -11,6 +11,9 @@ split:
   val_above_rpm: null
   folds: null                # by=unit only: deal the units into this many folds of test units
   fold: 0                    # the fold tested (0 <= fold < folds); the others train and validate
+  train_units: null          # train on this many of the training split's units (a learning
+                             # curve: benchmarks/learning_curve.py); null: all
+  train_records: null        # then on this many of their records; null: all
 length: null                 # crop each record to this many samples; null: the whole record
 crop_train: random           # where training crops are taken: random | center (val/test: center)
 window: null                 # cut into windows of this many samples (scores averaged per record)

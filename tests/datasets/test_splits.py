@@ -304,3 +304,33 @@ def test_bad_folds_are_refused(synthetic_dataset, kwargs, match):
     path = _distinct_units(synthetic_dataset, "folds_bad.h5")
     with pytest.raises(ValueError, match=match):
         split_records(path, (0.8, 0.1, 0.1), **kwargs)
+
+
+# --- a learning curve's parts of a training split -----------------------------------------
+
+def test_a_learning_curve_s_parts_nest_and_keep_whole_units(units_file):
+    """Fewer records are a seeded subset of more; fewer units keep every record of the
+    units they keep and of no other; out-of-range sizes are refused naming the field."""
+    from datasets.splits import subsample_train
+
+    table = read_table(units_file)
+    train = split_records(units_file, FRACTIONS, seed=2, by="unit")["train"]
+    small, large = (subsample_train(units_file, train, records=n, seed=7) for n in (40, 120))
+    assert small.size == 40 and large.size == 120
+    assert set(small) <= set(large) <= set(train)
+    np.testing.assert_array_equal(small, subsample_train(units_file, train, records=40,
+                                                         seed=7))
+    assert not np.array_equal(small, subsample_train(units_file, train, records=40, seed=8))
+    part = subsample_train(units_file, train, units=5, seed=7)
+    kept_units = set(table.unit[part].tolist())
+    assert len(kept_units) == 5
+    np.testing.assert_array_equal(part, train[np.isin(table.unit[train], list(kept_units))])
+    fewer = subsample_train(units_file, train, units=5, records=10, seed=7)
+    assert fewer.size == 10 and set(fewer) <= set(part)
+    n_units = len(set(table.unit[train].tolist()))
+    with pytest.raises(ValueError, match=rf"train_units = {n_units + 1}: accepted an integer "
+                       rf"1 <= train_units <= {n_units}"):
+        subsample_train(units_file, train, units=n_units + 1)
+    with pytest.raises(ValueError, match=r"train_records = 0: accepted an integer 1 <= "
+                       rf"train_records <= {train.size}"):
+        subsample_train(units_file, train, records=0)
