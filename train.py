@@ -217,6 +217,11 @@ def build_data(cfg) -> dict:
                                 noise_seed=seed + 1, **common)
         out["test"] = IASDataset(paths, splits["test"], crop="center",
                                  snr_db=data.eval_snr_db, noise_seed=seed + 2, **common)
+        # The checkpoint chosen across several SNRs: the same validation records at each
+        out["val_snrs"] = {snr_name(snr): IASDataset(paths, splits["val"], crop="center",
+                                                     snr_db=snr, noise_seed=seed + 1,
+                                                     **common)
+                           for snr in _val_snrs(data)} or None
     except ValueError as err:
         raise ConfigError(f"data: {err}") from None
     if data.window is not None:
@@ -232,6 +237,28 @@ def build_data(cfg) -> dict:
                 f"<= {lengths.min()} (or data.window)")
         out["length"], out["length_name"] = int(lengths[0]), "data.length (null: the records')"
     return out
+
+
+def snr_name(snr) -> str:
+    """A validation SNR's name in the metrics' columns: ``clean`` or ``0dB``."""
+    return "clean" if snr is None or math.isinf(float(snr)) else f"{float(snr):g}dB"
+
+
+def _val_snrs(data) -> list:
+    """``data.val_snr_db``: the SNRs [dB] the checkpoint is chosen across (null in the
+    list: clean), or none (the checkpoint chosen at ``data.eval_snr_db``)."""
+    values = data.get("val_snr_db")
+    if values is None:
+        return []
+    try:
+        snrs = [None if v is None else float(v) for v in values]
+    except (TypeError, ValueError):
+        snrs = []
+    if not snrs or any(v is not None and math.isnan(v) for v in snrs) \
+            or len({snr_name(v) for v in snrs}) != len(snrs):
+        raise ConfigError(f"data.val_snr_db = {values!r}: accepted null or a list of distinct "
+                          "SNRs [dB] (null or inf in it: clean)")
+    return [None if v is not None and math.isinf(v) else v for v in snrs]
 
 
 def _scalars(data) -> list[str]:
@@ -427,8 +454,9 @@ def check_resumable(saved: dict, current: dict, ckpt: Path) -> None:
 class MetricsCSV:
     """metrics.csv, one row per epoch, flushed each epoch (truncated on resume)."""
 
-    def __init__(self, path: Path, keep_epochs: int = 0):
+    def __init__(self, path: Path, keep_epochs: int = 0, extra: tuple = ()):
         self.path = path
+        self.columns = (*METRIC_COLUMNS, *extra)  # extra: e.g. each validation SNR's
         rows = []
         if keep_epochs and path.exists():
             with open(path, newline="") as fh:
@@ -437,14 +465,14 @@ class MetricsCSV:
                         if None not in r.values() and r["epoch"].isdigit()
                         and int(r["epoch"]) <= keep_epochs]
         with open(path, "w", newline="") as fh:
-            writer = csv.DictWriter(fh, fieldnames=METRIC_COLUMNS)
+            writer = csv.DictWriter(fh, fieldnames=self.columns, extrasaction="ignore")
             writer.writeheader()
             writer.writerows(rows)
 
     def append(self, row: dict) -> None:
         with open(self.path, "a", newline="") as fh:
-            csv.DictWriter(fh, fieldnames=METRIC_COLUMNS, extrasaction="ignore").writerow(
-                {k: row.get(k, "") for k in METRIC_COLUMNS})
+            csv.DictWriter(fh, fieldnames=self.columns, extrasaction="ignore").writerow(
+                {k: row.get(k, "") for k in self.columns})
 
 
 def read_metrics(path) -> list[dict]:
@@ -553,7 +581,9 @@ def _train(cfg, output_dir) -> dict:
                            "healthy_reference": None if data["healthy_reference"] is None
                            else data["healthy_reference"].to_dict()}}
     ckpt_dir = run_dir / "checkpoints"
-    metrics = MetricsCSV(run_dir / "metrics.csv", keep_epochs=fitter.epoch)
+    per_snr = tuple(f"{key}@{name}" for name in (data["val_snrs"] or {})
+                    for key in ("val_loss", "val_exact_match", "val_macro_f1"))
+    metrics = MetricsCSV(run_dir / "metrics.csv", keep_epochs=fitter.epoch, extra=per_snr)
 
     def on_epoch(f: Fitter, row: dict, improved: bool) -> None:
         metrics.append(row)
@@ -572,8 +602,14 @@ def _train(cfg, output_dir) -> dict:
           f"training inputs of {data['length']} samples, {model.n_params()} parameters, "
           f"on {device}", flush=True)
     start = time.perf_counter()
-    fitter.fit(_loader(data["train"], cfg, train=True, device=device),
-               _loader(data["val"], cfg, train=False, device=device), on_epoch=on_epoch)
+    val_loader = _loader(data["val"], cfg, train=False, device=device)
+    if data["val_snrs"] is not None:
+        print(f"train: the checkpoint chosen on {trainer.monitor} averaged over validation at "
+              f"{', '.join(data['val_snrs'])}", flush=True)
+        val_loader = {name: _loader(ds, cfg, train=False, device=device)
+                      for name, ds in data["val_snrs"].items()}
+    fitter.fit(_loader(data["train"], cfg, train=True, device=device), val_loader,
+               on_epoch=on_epoch)
     seconds = time.perf_counter() - start
     if not (ckpt_dir / "best.pt").exists():
         raise FloatingPointError(f"no epoch gave a finite {trainer.monitor}: no best.pt")

@@ -576,3 +576,22 @@ def test_the_learning_curve_trains_each_part_and_draws_it(learnable, tmp_path, c
         (result["all"]["val_exact_match"] - result["records"][1]["val_exact_match"])
         / np.log2(full / 40))
     assert (out / "learning_curve.png").stat().st_size > 0
+
+
+def test_the_checkpoint_can_be_chosen_across_validation_snrs(learnable, tmp_path):
+    """data.val_snr_db: the same validation records at each SNR; each one's loss and exact
+    match in metrics.csv, the monitored val_loss their mean, and the best epoch the one
+    whose mean is lowest; a bad list is refused naming the field before any work."""
+    cfg = compose_train(learnable, "model=wdcnn_small", "trainer.max_epochs=3",
+                        "trainer.patience=null", "data.val_snr_db=[null,0.0,-10.0]")
+    summary = train.train(cfg, tmp_path)
+    rows = train.read_metrics(tmp_path / "metrics.csv")
+    for row in rows:
+        parts = [row[f"val_loss@{name}"] for name in ("clean", "0dB", "-10dB")]
+        assert row["val_loss"] == pytest.approx(np.mean(parts), rel=1e-12)
+        assert row["val_loss@-10dB"] > row["val_loss@clean"]
+    assert summary["best_epoch"] == 1 + int(np.argmin([r["val_loss"] for r in rows]))
+    for bad in ("[]", "[0.0,0.0]", "[loud]"):
+        with pytest.raises(train.ConfigError, match=r"data.val_snr_db = .*: accepted null or "
+                           "a list of distinct SNRs"):
+            train.build_data(compose_train(learnable, f"data.val_snr_db={bad}"))

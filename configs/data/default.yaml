@@ -22,6 +22,9 @@ normalize: standardize       # none | standardize | nominal (per input, on its o
 snr_db: null                 # training noise [dB], or [low, high]: drawn per record and epoch
                              # (new noise each epoch); null: clean
 eval_snr_db: null            # validation and test noise [dB], fixed; null: clean
+val_snr_db: null             # choose the checkpoint on trainer.monitor averaged over validation
+                             # at each of these SNRs [dB] (null in the list: clean); null:
+                             # at eval_snr_db alone
 noise_seed: 0                # val and test noise use noise_seed + 1, + 2
 noise_on: record             # what the SNRs are set on: record (each record's fluctuation
                              # power) | healthy (the healthy gearbox's at the record's

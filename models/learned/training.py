@@ -419,12 +419,22 @@ class Fitter:
         return value > self.best + self.min_delta
 
     def validate(self, loader) -> dict:
-        out = run_batches(self.model, loader, device=self.device, amp=self.amp,
-                          contribution_weight=self.contribution_weight,
-                          progress=self.progress, desc="val", collect=True)
-        row = {"val_loss": out["loss"], "val_bce": out["bce"],
-               "val_contribution": out["contribution"]}
-        row.update(evaluation_row(out, self.threshold))
+        """The validation row of one loader; or, for a dict of loaders (the same records
+        at several SNRs, ``{name: loader}``), each one's row with its name appended to
+        every key (``val_loss@0dB``) and, under the plain keys the monitor reads, the
+        mean over them: the checkpoint is then chosen across those SNRs."""
+        if not isinstance(loader, dict):
+            out = run_batches(self.model, loader, device=self.device, amp=self.amp,
+                              contribution_weight=self.contribution_weight,
+                              progress=self.progress, desc="val", collect=True)
+            row = {"val_loss": out["loss"], "val_bce": out["bce"],
+                   "val_contribution": out["contribution"]}
+            row.update(evaluation_row(out, self.threshold))
+            return row
+        rows = {name: self.validate(one) for name, one in loader.items()}
+        row = {f"{key}@{name}": value for name, r in rows.items() for key, value in r.items()}
+        for key in next(iter(rows.values())):
+            row[key] = float(np.mean([r[key] for r in rows.values()]))
         return row
 
     def fit(self, train_loader, val_loader=None, on_epoch=None) -> Fitter:
