@@ -102,6 +102,21 @@ MATCHED = "matched"
 """``--cnn-tune-snr matched``: the CNN's thresholds re-tuned at each scored SNR."""
 
 
+def decide_jointly(cnn, val_scores, val_kinds, val_units, args) -> dict:
+    """``--cnn-joint``: whether the CNN decides its compound set jointly at this SNR.
+
+    :func:`models.learned.joint.joint_check` on the validation scores (halves by unit,
+    per-kind thresholds by ``--threshold``); where the joint decision wins, one fitted on
+    every validation record is set on the CNN (``joint_``), else none. Returns the check.
+    """
+    from models.learned.joint import JointDecision, joint_check
+
+    check = joint_check(val_scores, val_kinds, val_units, args.threshold, args.seed)
+    cnn.joint_ = (JointDecision().fit(val_scores, val_kinds) if check["best"] == "joint"
+                  else None)
+    return check
+
+
 def tune_snr(text: str):
     """``--cnn-tune-snr``'s value: an SNR [dB] (``inf``: clean) or ``matched``."""
     if text == MATCHED:
@@ -204,6 +219,11 @@ def run_split(data, train, test, args, snrs, label, checkpoints=(), val=None, po
             if matched:  # as a classical alarm is set on its own sensor's records
                 method.fit(noisy(fit_records, snr, args.seed + 3, train, power(train)),
                            fit_labels)
+            joint = None
+            if name == "cnn" and args.cnn_joint:
+                joint = decide_jointly(method, scores_of_validation(method, snr),
+                                       data["kinds"][val], data["unit"][val] if "unit" in data
+                                       else np.asarray(val), args)
             records = noisy(Records.from_arrays(data, test), snr, args.seed + 1, test,
                             power(test))
             start = time.perf_counter()
@@ -255,6 +275,7 @@ def run_split(data, train, test, args, snrs, label, checkpoints=(), val=None, po
                          "cnn_networks": max(len(checkpoints), 1) if name == "cnn" else None,
                          "calibration": calibration,
                          "threshold_check": check,
+                         "joint_check": joint,
                          "tuning": tuning,
                          "per_kind": scores["per_kind"]})
             if on_row is not None:
@@ -262,6 +283,8 @@ def run_split(data, train, test, args, snrs, label, checkpoints=(), val=None, po
             print(f"  {label:9s} {name:9s} SNR {snr:>5}: exact {scores['exact_match']:.3f} "
                   f"macro-F1 {scores['macro_f1']:.3f} MAE {scores['contribution_mae']:.3f} "
                   f"{seconds * 1e3:.1f} ms/record", flush=True)
+        if name == "cnn":
+            method.joint_ = None  # the next split's CNN decides by its thresholds again
     for row in rows:  # the CNN against the strongest other method, record by record
         others = [r for r in rows if r["snr_db"] == row["snr_db"] and r["method"] != "cnn"]
         if row["method"] != "cnn" or not others:
@@ -302,6 +325,12 @@ def main(argv=None) -> int:
                              "'matched': again at each scored SNR, as the baselines are "
                              "fitted; default: the thresholds train.py tuned on its "
                              "validation crops")
+    parser.add_argument("--cnn-joint", action="store_true",
+                        help="at each SNR, decide a checkpoint's CNN compound set jointly "
+                             "from its six scores (models.learned.joint) where that beats "
+                             "its per-kind thresholds on validation halves by unit "
+                             "(joint_check in the row); fitted on the validation records "
+                             "at that SNR, read as scored")
     parser.add_argument("--methods", nargs="+",
                         choices=("cnn", "coherence", "envelope", "trees", "spectrum_trees"),
                         default=["cnn", "coherence", "envelope"],
@@ -402,6 +431,10 @@ def main(argv=None) -> int:
         parser.error("--cnn-tune-snr: accepted with --cnn-checkpoint or "
                      "--cnn-operating-checkpoint, and without --on-validation (it tunes on "
                      "the validation split, which must not then score it)")
+    if args.cnn_joint and (args.on_validation or not checkpoints):
+        parser.error("--cnn-joint: accepted with --cnn-checkpoint or "
+                     "--cnn-operating-checkpoint, and without --on-validation (it is fitted "
+                     "on the validation split, which must not then score it)")
     if baseline_argument_error(args):
         parser.error(baseline_argument_error(args))
     if (args.trees_tune is not None or args.baselines_threshold_check) \

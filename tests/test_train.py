@@ -595,3 +595,59 @@ def test_the_checkpoint_can_be_chosen_across_validation_snrs(learnable, tmp_path
         with pytest.raises(train.ConfigError, match=r"data.val_snr_db = .*: accepted null or "
                            "a list of distinct SNRs"):
             train.build_data(compose_train(learnable, f"data.val_snr_db={bad}"))
+
+
+@pytest.mark.parametrize("winner", [None, "joint"], ids=["as-checked", "joint-wins"])
+def test_the_benchmark_decides_the_cnn_s_compound_set_jointly_where_validation_says(
+        learnable, tmp_path, capsys, monkeypatch, winner):
+    """--cnn-joint: at each SNR, joint_check on the run's validation records (halves by
+    unit) in the row; where the joint decision wins, the CNN's test kinds are the ones a
+    JointDecision fitted on every validation record decides; else its thresholds'. (The
+    second case makes the joint decision win, so that its branch is always run.)"""
+    from models.learned import joint as joint_module
+    from models.learned.cnn_diagnoser import CNNDiagnoser
+    from models.learned.joint import JointDecision
+
+    if winner is not None:
+        real = joint_module.joint_check
+        monkeypatch.setattr(joint_module, "joint_check",
+                            lambda *a, **k: {**real(*a, **k), "best": winner})
+
+    cfg = compose_train(learnable, "model=wdcnn_small", "trainer.max_epochs=2",
+                        "trainer.patience=null")
+    train.train(cfg, tmp_path)
+    best = str(tmp_path / "checkpoints" / "best.pt")
+    bench = load_benchmark("diagnosis")
+    out = tmp_path / "bench"
+    args = ["--data", str(learnable), "--out", str(out), "--methods", "cnn",
+            "--cnn-checkpoint", best, "--cnn-tune-snr", "matched", "--snr", "inf", "0",
+            "--no-operating-split", "--cnn-joint"]
+    assert bench.main(args) == 0
+    rows = json.loads((out / "results.json").read_text())
+    predictions = np.load(out / "predictions.npz")
+    splits = json.loads((tmp_path / "splits.json").read_text())
+    data = load_arrays(learnable)
+    val, test = np.asarray(splits["val"]), np.asarray(splits["test"])
+    diag = CNNDiagnoser.from_checkpoint(best, device="cpu")
+    for row in rows:
+        check = row["joint_check"]
+        assert set(check["exact_match"]) == {"joint", "thresholds"}
+        assert check["best"] in ("joint", "thresholds")
+        if winner is not None:
+            assert check["best"] == winner
+        snr = row["snr_db"]
+        scores = predictions[f"{row['split']}/cnn/{snr:g}/scores"]
+        kinds = predictions[f"{row['split']}/cnn/{snr:g}/kinds"]
+        if check["best"] == "joint":
+            val_scores = diag.record_outputs(bench.noisy(Records.from_arrays(data, val), snr,
+                                                         2, val))[0]
+            expected = JointDecision().fit(val_scores, data["kinds"][val]).decide(scores)
+        else:
+            expected = scores > np.asarray(row["thresholds"])
+        np.testing.assert_array_equal(kinds, expected)
+        assert row["exact_match"] == pytest.approx(
+            np.all(kinds == data["kinds"][test].astype(bool), axis=1).mean())
+    with pytest.raises(SystemExit):
+        bench.main(["--data", str(learnable), "--out", str(out), "--methods", "cnn",
+                    "--cnn-joint", "--snr", "inf", "--no-operating-split"])
+    assert "--cnn-joint: accepted with --cnn-checkpoint" in capsys.readouterr().err

@@ -142,7 +142,15 @@ class CNNDiagnoser:
         ``"auto"`` (CUDA when present), ``"cpu"`` or ``"cuda"``.
     amp : bool
         Mixed precision on CUDA.
+
+    Attributes
+    ----------
+    joint_ : models.learned.joint.JointDecision or None
+        Set after fitting, the compound set is decided jointly from the six scores
+        instead of by ``thresholds_`` (``benchmarks/diagnosis.py --cnn-joint``).
     """
+
+    joint_ = None
 
     def __init__(self, *, length: int | None = None, window: int | None = None,
                  hop: int | None = None, whole: bool = False, normalize: str = "standardize",
@@ -385,7 +393,8 @@ class CNNDiagnoser:
 
     def predict(self, records: Records) -> Diagnosis:
         """The diagnosis of each record: scores, kinds present, contributions."""
-        return diagnosis_of(*self.record_outputs(records), self.thresholds_)
+        return diagnosis_of(*self.record_outputs(records), self.thresholds_,
+                            self.joint_)
 
     def record_outputs(self, records: Records) -> tuple[np.ndarray, np.ndarray]:
         """Per record, in order: presence scores (n, 6) and contribution logits (n, 6).

@@ -29,7 +29,12 @@ class CNNEnsemble:
     thresholds_ : ndarray
         (6,) presence thresholds on the mean score: the members' mean until
         :meth:`tune_thresholds` tunes them on the ensemble's own scores.
+    joint_ : models.learned.joint.JointDecision or None
+        Set, the compound set is decided jointly from the six scores instead of by the
+        thresholds (``benchmarks/diagnosis.py --cnn-joint``).
     """
+
+    joint_ = None
 
     def __init__(self, members):
         self.members = list(members)
@@ -47,7 +52,8 @@ class CNNEnsemble:
 
     def predict(self, records: Records) -> Diagnosis:
         """The diagnosis of each record: scores, kinds present, contributions."""
-        return diagnosis_of(*self.record_outputs(records), self.thresholds_)
+        return diagnosis_of(*self.record_outputs(records), self.thresholds_,
+                            self.joint_)
 
     def tune_thresholds(self, records: Records, labels: dict,
                         criterion: str = "f1") -> CNNEnsemble:

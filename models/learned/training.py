@@ -278,13 +278,16 @@ def run_batches(model, loader, *, device: torch.device, amp: bool = True,
 
 
 def diagnosis_of(scores: np.ndarray, contribution_logits: np.ndarray,
-                 threshold=0.5) -> Diagnosis:
+                 threshold=0.5, joint=None) -> Diagnosis:
     """The diagnosis of per-record presence scores and contribution logits.
 
     A kind is present where its score exceeds the threshold (one, or one per
-    kind); the contributions are the softmax of the logits over those kinds.
+    kind), or, with ``joint`` (a fitted :class:`models.learned.joint.JointDecision`),
+    where the compound class it decides from the six scores holds it; the
+    contributions are the softmax of the logits over those kinds.
     """
-    present = scores > np.asarray(threshold, np.float64)
+    present = (scores > np.asarray(threshold, np.float64) if joint is None
+               else joint.decide(scores))
     shares = masked_shares(torch.from_numpy(np.asarray(contribution_logits, np.float64)),
                            torch.from_numpy(present)).numpy()
     return Diagnosis(kinds=present, scores=scores, contributions=shares)
