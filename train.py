@@ -269,9 +269,13 @@ def _scalars(data) -> list[str]:
         names = data.get("scalars")
         if names is not None and not isinstance(names, (str, list, tuple)):
             names = _container(names)
-        return list(check_scalars(names))
+        names = list(check_scalars(names))
     except ValueError as err:
         raise ConfigError(f"data.{err}") from None
+    if "log_rms_re_reference" in names and _healthy_reference(data) != "stored":
+        raise ConfigError("data.scalars = [..., 'log_rms_re_reference'] reads each record's "
+                          "own reference: accepted with data.healthy_reference=stored")
+    return names
 
 
 def _record_spectrum(data) -> dict | None:

@@ -29,7 +29,7 @@ import numpy as np
 
 NORMALIZE = ("none", "standardize", "nominal")
 """Accepted values of the ``normalize`` option (:func:`normalize`)."""
-SCALARS = ("mean_speed", "log_rms", "load_torque")
+SCALARS = ("mean_speed", "log_rms", "load_torque", "log_rms_re_reference")
 """Numbers a record can carry beside its signal (:func:`record_scalars`)."""
 CROP = ("center", "random", None)
 """Where a ``length`` crop is taken (:func:`crop_start`)."""
@@ -323,7 +323,8 @@ def relative_log_spectrum(power, total: float, floor_db: float = -60.0) -> np.nd
     return ((db - floor_db) / -floor_db).astype(np.float32)
 
 
-def record_scalars(measured, names, load_torque: float | None = None) -> np.ndarray:
+def record_scalars(measured, names, load_torque: float | None = None,
+                   reference=None) -> np.ndarray:
     """The ``scalars`` of one measured record, float64 (len(names),).
 
     Parameters
@@ -333,9 +334,14 @@ def record_scalars(measured, names, load_torque: float | None = None) -> np.ndar
     names : sequence of str
         Names of :data:`SCALARS`: ``mean_speed`` (mean [rad/s]), ``log_rms``
         (``log10`` of the fluctuation's RMS [log10(rad/s)]; the RMS floored at
-        1e-30 so a constant record gives a finite number), ``load_torque`` [N m].
+        1e-30 so a constant record gives a finite number), ``load_torque`` [N m],
+        ``log_rms_re_reference`` (``log10`` of the fluctuation's RMS over its healthy
+        reference's: a level that does not grow with speed, as ``log_rms`` does).
     load_torque : float, optional
         The record's load torque [N m]; needed for ``load_torque`` only.
+    reference : array_like, optional
+        The record's own healthy reference as measured [rad/s]; needed for
+        ``log_rms_re_reference`` only.
     """
     x = np.asarray(measured, dtype=np.float64)
     out = []
@@ -344,6 +350,12 @@ def record_scalars(measured, names, load_torque: float | None = None) -> np.ndar
             out.append(x.mean())
         elif name == "log_rms":
             out.append(np.log10(max(float(x.std()), 1e-30)))
+        elif name == "log_rms_re_reference":
+            if reference is None:
+                raise ValueError("scalars = [..., 'log_rms_re_reference']: needs each "
+                                 "record's healthy reference (data.healthy_reference=stored)")
+            ref = float(np.asarray(reference, np.float64).std())
+            out.append(np.log10(max(float(x.std()), 1e-30) / max(ref, 1e-30)))
         else:
             if load_torque is None or not np.isfinite(load_torque):
                 raise ValueError("scalars = [..., 'load_torque']: the records' load torque "

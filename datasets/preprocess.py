@@ -240,8 +240,8 @@ class Preprocessor:
         extras = {}
         if self.scalars:
             extras["scalars"] = record_scalars(
-                measured, self.scalars, None if operating is None else operating[1]
-            ).astype(np.float32)
+                measured, self.scalars, None if operating is None else operating[1],
+                reference=reference).astype(np.float32)
         signal = angle_domain(measured, self.fs, self.samples_per_rev) \
             if self.order_domain else measured
         if n_samples is not None:

@@ -651,3 +651,24 @@ def test_the_benchmark_decides_the_cnn_s_compound_set_jointly_where_validation_s
         bench.main(["--data", str(learnable), "--out", str(out), "--methods", "cnn",
                     "--cnn-joint", "--snr", "inf", "--no-operating-split"])
     assert "--cnn-joint: accepted with --cnn-checkpoint" in capsys.readouterr().err
+
+
+def test_the_level_against_the_reference_trains_and_is_refused_without_one(
+        schema2_dataset, tmp_path, learnable):
+    """data.scalars=[log_rms_re_reference] reads each record's stored reference: a run with
+    it trains and its items carry the number; without a stored reference it is refused
+    before any work, naming both settings."""
+    reading = ("data.split.by=unit", "model=wdcnn_small", "data.length=512",
+               "+data.record_spectrum={nfft:2048,bins:128}", "data.healthy_reference=stored",
+               "data.scalars=[log_rms_re_reference]", "trainer.max_epochs=1",
+               "trainer.patience=null")
+    cfg = compose_train(schema2_dataset, *reading)
+    data = train.build_data(cfg)
+    item = data["train"][0]
+    assert item["scalars"].shape == (1,) and torch.isfinite(item["scalars"]).all()
+    train.train(cfg, tmp_path)
+    assert (tmp_path / "test_metrics.json").is_file()
+    with pytest.raises(train.ConfigError, match=r"data.scalars = \[..., "
+                       r"'log_rms_re_reference'\] reads each record's own reference: accepted "
+                       "with data.healthy_reference=stored"):
+        train.build_data(compose_train(learnable, "data.scalars=[log_rms_re_reference]"))

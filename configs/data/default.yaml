@@ -43,7 +43,8 @@ contribution_label: energy   # energy (each fault's energy share: schema 2's lab
 order_domain: false          # angle-resample to samples_per_rev per carrier revolution
 samples_per_rev: 1024
 scalars: []                  # read beside the signal, measured on the whole noisy record:
-                             # mean_speed [rad/s], log_rms [log10 rad/s], load_torque [N m]
+                             # mean_speed [rad/s], log_rms [log10 rad/s], load_torque [N m],
+                             # log_rms_re_reference (log_rms less its stored reference's)
 record_spectrum: null         # or {nfft: .., bins: .., floor_db: -60}: each input also carries
                              # its whole record's log spectrum, zero-padded to nfft samples
 healthy_reference: false     # true or simulated (needs record_spectrum): beside it, the

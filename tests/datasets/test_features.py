@@ -244,3 +244,28 @@ def test_what_a_record_needs_of_its_operating_condition():
     with pytest.raises(ValueError, match="length = 5000: accepted 1 <= length <= 4096 "
                                          r"\(samples of the record\)"):
         Preprocessor(fs=FS, length=5000)(ias())
+
+
+def test_the_level_against_the_reference_does_not_grow_with_speed():
+    """log_rms_re_reference: log10 of the record's fluctuation RMS over its reference's;
+    the same record and reference both scaled (as the IAS's fluctuation grows with speed)
+    keep it, while log_rms moves; without a reference it is refused, naming the setting."""
+    from datasets.healthy_reference import StoredReference
+
+    t = np.arange(4096) / FS
+    reference = 20.0 + 0.1 * np.sin(2 * np.pi * 300.0 * t)
+    record = 20.0 + 0.2 * np.sin(2 * np.pi * 300.0 * t)
+    names = ["log_rms", "log_rms_re_reference"]
+    slow = record_scalars(record, names, reference=reference)
+    assert slow[1] == pytest.approx(np.log10(2.0), abs=1e-12)
+    fast = record_scalars(2 * record, names, reference=2 * reference)
+    assert fast[1] == pytest.approx(slow[1], abs=1e-12)
+    assert fast[0] == pytest.approx(slow[0] + np.log10(2.0), abs=1e-12)
+    spec = {"nfft": 4096, "bins": 64, "floor_db": -60.0}
+    pre = Preprocessor(fs=FS, record_spectrum=spec, scalars=names,
+                       healthy_reference=StoredReference(spec, False, 1024).to_dict())
+    _, extras = pre(record, reference=reference)
+    np.testing.assert_array_equal(extras["scalars"], slow.astype(np.float32))
+    with pytest.raises(ValueError, match="log_rms_re_reference'.: needs each record's healthy "
+                                         r"reference \(data.healthy_reference=stored\)"):
+        record_scalars(record, names)
