@@ -275,6 +275,7 @@ def main(argv=None) -> int:
     args.snr, args.baselines_fit, args.noise_on = [math.inf], "clean", "record"
     args.cnn_tune_snr, args.on_validation, args.window, args.epochs = None, False, None, None
     args.baselines_fit_on, args.baselines_threshold_check = "train", False
+    args.cnn_joint = False
     if baseline_argument_error(args):
         return fail(baseline_argument_error(args))
     if "cnn" in args.methods and not args.cnn_checkpoint:

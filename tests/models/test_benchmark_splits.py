@@ -182,7 +182,8 @@ def test_the_baselines_fit_at_each_scored_snr_unless_told_clean(monkeypatch, fit
                         lambda case, args, checkpoints=(), *more: {"envelope": spy})
     data = _split_data()
     train, test = np.arange(8), np.arange(8, 12)
-    args = SimpleNamespace(baselines_fit=fit, seed=0, cnn_tune_snr=None, noise_on="record",
+    args = SimpleNamespace(baselines_fit=fit, seed=0, cnn_tune_snr=None, cnn_joint=False,
+                           noise_on="record",
                            on_validation=False, threshold="accuracy")
     snrs = [np.inf, 10.0, 0.0]
     rows = bench.run_split(data, train, test, args, snrs, "record")
@@ -240,7 +241,8 @@ def test_each_row_splits_its_exact_match_by_same_part_compound(monkeypatch):
     data["kinds"][8:] = False
     data["kinds"][8:10, [0, 3]] = True   # inner-race waviness and spall: same part, wrong
     data["kinds"][10:13, 0] = True       # the waviness alone: right
-    args = SimpleNamespace(baselines_fit="clean", seed=0, cnn_tune_snr=None, noise_on="record",
+    args = SimpleNamespace(baselines_fit="clean", seed=0, cnn_tune_snr=None, cnn_joint=False,
+                           noise_on="record",
                            on_validation=False, threshold="f1")
     row, = bench.run_split(data, np.arange(8), np.arange(8, 16), args, [np.inf], "record")
     assert same_part_compound(data["kinds"][8:]).sum() == 2
@@ -283,7 +285,7 @@ def test_the_cnn_thresholds_are_tuned_at_each_scored_snr_when_matched(monkeypatc
     data = _split_data(n=16)
     data["signals"] += 10.0 * np.arange(16)[:, None]  # each record told by its offset
     train, val, test = np.arange(8), np.arange(8, 12), np.arange(12, 16)
-    args = SimpleNamespace(baselines_fit="matched", seed=0, cnn_tune_snr=tune,
+    args = SimpleNamespace(baselines_fit="matched", seed=0, cnn_tune_snr=tune, cnn_joint=False,
                            noise_on="record", on_validation=True, threshold="accuracy",
                            baselines_fit_on="train+val")
     snrs = [np.inf, 10.0, 0.0]

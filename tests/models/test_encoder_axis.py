@@ -144,3 +144,24 @@ def test_the_baselines_read_as_diagnosis_py_s_options_say(schema2_dataset, tmp_p
         assert (args.trees_slip, args.trees_scalars, args.trees_tune) == (0.02, True, np.inf)
         assert args.baselines_fit_on == "train" and val is not None and len(val)
         assert list(orders) == list(range(6, 13))
+
+
+def test_the_encoder_axis_scores_a_checkpoint_s_cnn(schema2_dataset, tmp_path):  # noqa: F811
+    """The CNN on the axis: a checkpoint trained on the fold's split, scored on each
+    encoder's measured IAS by its own thresholds (no joint decision, as in the run)."""
+    import train
+    from tests.test_train import compose_train
+
+    cfg = compose_train(schema2_dataset, "data.split.by=unit", "data.split.folds=3",
+                        "data.split.fold=0", "data.measured=true", "model=wdcnn_small",
+                        "data.length=512", "trainer.max_epochs=1", "trainer.patience=null")
+    train.train(cfg, tmp_path / "run")
+    axis = load_benchmark("encoder_axis")
+    out = tmp_path / "axis"
+    assert axis.main(["--data", str(schema2_dataset), "--out", str(out), "--folds", "3",
+                      "--fold", "0", "--fractions", "0.7", "0.15", "0.15", "--methods", "cnn",
+                      "--cnn-checkpoint", str(tmp_path / "run" / "checkpoints" / "best.pt"),
+                      "--factors", "lines", "--lines", "256", "2048"]) == 0
+    rows = json.loads((out / "results.json").read_text())
+    assert [(r["value"], r["method"]) for r in rows] == [(256, "cnn"), (2048, "cnn")]
+    assert all(0.0 <= r["exact_match"] <= 1.0 for r in rows)
