@@ -207,7 +207,8 @@ def build_data(cfg) -> dict:
                   snr_on=noise_on if noise_on in ("reference", "vibration") else "record",
                   noise_cut_hz=cut,
                   measure=measured, contribution_label=label,
-                  cache_measured=_flag(data, "cache_measured"))
+                  cache_measured=_flag(data, "cache_measured"),
+                  reference_channel=_reference_channel(data))
     seed = int(data.noise_seed)
     out = {"splits": splits, "paths": paths, "healthy_reference": reference}
     try:
@@ -344,6 +345,15 @@ HEALTHY_REFERENCES = ("simulated", "stored")
 too), or each record's own stored healthy run (schema 2)."""
 
 
+def _reference_channel(data) -> bool:
+    """``data.reference_channel`` checked: it reads each record's stored reference."""
+    on = _flag(data, "reference_channel")
+    if on and _healthy_reference(data) != "stored":
+        raise ConfigError("data.reference_channel = true pairs each input with its record's "
+                          "own reference: accepted with data.healthy_reference=stored")
+    return on
+
+
 def _healthy_reference(data) -> str | None:
     """``data.healthy_reference`` checked: "simulated", "stored" or None (false, absent)."""
     value = data.get("healthy_reference", False)
@@ -368,7 +378,8 @@ def build_model(cfg, length: int, length_name: str = "data.length"):
 
     net = {**tied_to_length(_container(cfg.model.net), length),
            **extra_input_sizes(_scalars(cfg.data), _record_spectrum(cfg.data),
-                               _healthy_reference(cfg.data) is not None)}
+                               _healthy_reference(cfg.data) is not None,
+                               _reference_channel(cfg.data))}
     try:
         model = WDCNN(**net)
     except (TypeError, ValueError) as err:
@@ -583,7 +594,8 @@ def _train(cfg, output_dir) -> dict:
                            "scalars": _scalars(cfg.data),
                            "record_spectrum": _record_spectrum(cfg.data),
                            "healthy_reference": None if data["healthy_reference"] is None
-                           else data["healthy_reference"].to_dict()}}
+                           else data["healthy_reference"].to_dict(),
+                           "reference_channel": _reference_channel(cfg.data)}}
     ckpt_dir = run_dir / "checkpoints"
     per_snr = tuple(f"{key}@{name}" for name in (data["val_snrs"] or {})
                     for key in ("val_loss", "val_exact_match", "val_macro_f1"))

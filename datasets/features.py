@@ -274,6 +274,21 @@ def normalize(x, mode: str) -> np.ndarray:
     return x.copy()
 
 
+def normalize_pair(x, reference, mode: str) -> np.ndarray:
+    """An input and its reference's window, ``(2, L)``, normalized so that the reference
+    keeps its level against the input: ``"standardize"`` takes each one's own mean away
+    and divides both by the input's standard deviation; ``"nominal"`` is each over its own
+    mean, minus 1 (already a share of the speed); ``"none"``: unchanged. Float64."""
+    check_normalize(mode)
+    x = np.asarray(x, dtype=np.float64)
+    r = np.asarray(reference, dtype=np.float64)
+    if mode == "standardize":
+        std = x.std()
+        scale = std if std > 0 else 1.0
+        return np.stack([(x - x.mean()) / scale, (r - r.mean()) / scale])
+    return np.stack([normalize(x, mode), normalize(r, mode)])
+
+
 # -- what a record carries beside its signal ----------------------------------------------
 
 def record_power(x, nfft: int, bins: int) -> tuple[np.ndarray, float]:

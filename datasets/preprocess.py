@@ -47,6 +47,7 @@ from .features import (
     check_scalars,
     crop_start,
     normalize,
+    normalize_pair,
     positive_int,
     record_log_spectrum,
     record_scalars,
@@ -73,6 +74,9 @@ class Prepared:
 
     signal: np.ndarray
     extras: dict = field(default_factory=dict)
+    reference: np.ndarray | None = None
+    """With ``reference_channel``: the record's healthy reference prepared the same way, at
+    the record's length (each input's second channel is cut from it)."""
 
 
 @dataclass(frozen=True)
@@ -110,6 +114,11 @@ class Preprocessor:
         (HealthyReference), or against the record's own healthy reference
         given to :meth:`record` (StoredReference). Made with the same
         ``record_spectrum``, ``order_domain`` and ``samples_per_rev``.
+    reference_channel : bool
+        Each input a pair ``(2, L)``: the record's window and its stored healthy
+        reference's at the same place (:func:`datasets.features.normalize_pair`), so that
+        the time and crop-spectrum branches read the reference too. Needs a
+        StoredReference ``healthy_reference``.
 
     Raises
     ------
@@ -128,6 +137,7 @@ class Preprocessor:
     scalars: tuple = ()
     record_spectrum: dict | None = None
     healthy_reference: HealthyReference | StoredReference | dict | None = None
+    reference_channel: bool = False
 
     def __post_init__(self) -> None:
         def put(name, value):
@@ -168,6 +178,11 @@ class Preprocessor:
             reference.check_matches(self.record_spectrum, self.order_domain,
                                     self.samples_per_rev)
             put("healthy_reference", reference)
+        put("reference_channel", bool(self.reference_channel))
+        if self.reference_channel and not isinstance(self.healthy_reference, StoredReference):
+            raise ValueError("reference_channel = True reads each record's own healthy "
+                             "reference: accepted with a StoredReference healthy_reference "
+                             "(data.healthy_reference=stored)")
 
     @property
     def unit(self) -> str:
@@ -246,15 +261,16 @@ class Preprocessor:
             if self.order_domain else measured
         if n_samples is not None:
             signal = to_length(signal, int(n_samples))
+        ref = self._prepared_reference(reference, signal.size) if self.stored_reference \
+            else None
         if self.record_spectrum:
             if self.stored_reference:
-                extras["record_spectrum"] = self.healthy_reference.rows(
-                    signal, self._prepared_reference(reference, signal.size))
+                extras["record_spectrum"] = self.healthy_reference.rows(signal, ref)
             elif self.healthy_reference is not None:
                 extras["record_spectrum"] = self.healthy_reference.rows(signal, *operating)
             else:
                 extras["record_spectrum"] = record_log_spectrum(signal, **self.record_spectrum)
-        return Prepared(signal, extras)
+        return Prepared(signal, extras, ref if self.reference_channel else None)
 
     def _prepared_reference(self, reference, n_samples: int) -> np.ndarray:
         """A record's healthy reference in the record's domain, at the record's length."""
@@ -291,24 +307,30 @@ class Preprocessor:
         """Samples of each input of a prepared record of n samples."""
         return self.window or self.length or int(n)
 
-    def cut(self, signal, start: int, width: int | None = None) -> np.ndarray:
+    def cut(self, signal, start: int, width: int | None = None, reference=None) -> np.ndarray:
         """One input: ``width`` samples (:meth:`width` when None) from ``start``, normalized,
-        float64."""
+        float64 (L,); with ``reference`` (a prepared record's, ``reference_channel``), the
+        pair of it and the reference's window there, (2, L)."""
         signal = np.asarray(signal)
         width = self.width(signal.size) if width is None else int(width)
         if not 0 <= start <= signal.size - width:
             raise ValueError(f"an input of {width} {self.unit} from {start}: accepted one "
                              f"inside the record's {signal.size}")
+        if reference is not None:
+            return normalize_pair(signal[start:start + width],
+                                  np.asarray(reference)[start:start + width], self.normalize)
         return normalize(signal[start:start + width], self.normalize)
 
     def __call__(self, measured, operating=None, *, rng: np.random.Generator | None = None,
                  n_samples: int | None = None, reference=None) -> tuple[np.ndarray, dict]:
-        """Every input of one measured record, float32 (m, L), and its extras.
+        """Every input of one measured record, float32 (m, L) ((m, 2, L) with
+        ``reference_channel``), and its extras.
 
         :meth:`record`, :meth:`starts`, :meth:`cut`: what a network reads of
         the record (see the module docstring).
         """
         prepared = self.record(measured, operating, n_samples=n_samples, reference=reference)
         signal = prepared.signal
-        inputs = [self.cut(signal, s) for s in self.starts(signal.size, rng)]
+        inputs = [self.cut(signal, s, reference=prepared.reference)
+                  for s in self.starts(signal.size, rng)]
         return np.asarray(inputs, np.float32), prepared.extras

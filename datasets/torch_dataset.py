@@ -189,10 +189,15 @@ class IASDataset(torch.utils.data.Dataset):
         with the same ``record_spectrum``, ``order_domain``, ``samples_per_rev``.
     return_dict : bool
         Items are dicts (below); when False, ``(signal, kinds)`` tuples.
+    reference_channel : bool
+        Each item's ``signal`` a pair (2, L): the record's window and its stored healthy
+        reference's (:class:`datasets.preprocess.Preprocessor`); needs a stored
+        ``healthy_reference``.
 
     Notes
     -----
-    An item is a dict of tensors: ``signal`` float32 (1, L); ``kinds``
+    An item is a dict of tensors: ``signal`` float32 (1, L) ((2, L) with
+    ``reference_channel``); ``kinds``
     float32 (6,) multi-hot in the order of :data:`sim.FAULT_KINDS`;
     ``class_id`` int64; ``contributions`` float32 (6,); ``planet`` int64
     (6,), -1 where a kind is absent; ``operating`` float32 (2,), the input
@@ -222,7 +227,7 @@ class IASDataset(torch.utils.data.Dataset):
                  healthy_reference=None, return_dict: bool = True,
                  snr_on: str = "record", measure: bool = False,
                  contribution_label: str = "energy", cache_measured: bool = False,
-                 noise_cut_hz: float | None = None):
+                 noise_cut_hz: float | None = None, reference_channel: bool = False):
         snr_db = check_snr(snr_db)
         if contribution_label not in CONTRIBUTION_LABELS:
             raise ValueError(f"contribution_label = {contribution_label!r}: accepted one of "
@@ -254,7 +259,7 @@ class IASDataset(torch.utils.data.Dataset):
             fs=self.fs, order_domain=order_domain, samples_per_rev=samples_per_rev,
             length=length, crop=crop, window=window, hop=hop, normalize=normalize,
             scalars=scalars, record_spectrum=record_spectrum,
-            healthy_reference=healthy_reference)
+            healthy_reference=healthy_reference, reference_channel=reference_channel)
         """What turns each noisy record into its items (shared with CNNDiagnoser)."""
         pre = self.preprocessor
         self.scalars, self.record_spectrum = pre.scalars, pre.record_spectrum
@@ -482,11 +487,12 @@ class IASDataset(torch.utils.data.Dataset):
         return clean, add_noise(x, snr, rng, power), reference
 
     def signal(self, index: int) -> np.ndarray:
-        """The signal of item ``index`` as a float64 array (L,) (see the module docstring)."""
+        """The signal of item ``index`` as a float64 array (L,), or (2, L) with
+        ``reference_channel`` (see the module docstring)."""
         return self._item(index)[0]
 
     def _item(self, index: int) -> tuple[np.ndarray, dict]:
-        """Item ``index``'s signal, float64 (L,), and what it carries beside it."""
+        """Item ``index``'s signal, float64 (L,) or (2, L), and what it carries beside it."""
         position, w = (int(v) for v in self.item_index[index])
         record = int(self.records[position])
         _, measured, reference = self._measured(record)
@@ -497,7 +503,8 @@ class IASDataset(torch.utils.data.Dataset):
                               reference=reference)
         rng = self._rng(record, _CROP_STREAM) if self.crop == "random" else None
         start = pre.starts(prepared.signal.size, rng)[w]
-        return pre.cut(prepared.signal, int(start)), prepared.extras
+        return pre.cut(prepared.signal, int(start), reference=prepared.reference), \
+            prepared.extras
 
     def __getitem__(self, index):
         if isinstance(index, (torch.Tensor, np.integer)):
@@ -510,7 +517,8 @@ class IASDataset(torch.utils.data.Dataset):
         record = int(self.records[position])
         t = self.table
         x, extras = self._item(index)
-        signal = torch.from_numpy(x.astype(np.float32)[None, :])
+        x = x.astype(np.float32)
+        signal = torch.from_numpy(x if x.ndim == 2 else x[None, :])  # (channels, L)
         kinds = torch.from_numpy(t.kinds[record].astype(np.float32))
         if not self.return_dict:
             return signal, kinds

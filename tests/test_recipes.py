@@ -189,7 +189,7 @@ def test_the_published_schema2_checkpoint_is_the_recipe_of_record():
     recipe = OmegaConf.to_container(compose_app("train", "experiment=benchmark_schema2"),
                                     resolve=True)
     # Fields added to the data config since, at the values that change nothing there.
-    added = {"noise_cut_factor": 4.0, "val_snr_db": None}
+    added = {"noise_cut_factor": 4.0, "val_snr_db": None, "reference_channel": False}
     added_split = {"folds": None, "fold": 0, "train_units": None, "train_records": None}
     for name, value in added.items():
         assert recipe["data"].pop(name) == value

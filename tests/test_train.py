@@ -672,3 +672,47 @@ def test_the_level_against_the_reference_trains_and_is_refused_without_one(
                        r"'log_rms_re_reference'\] reads each record's own reference: accepted "
                        "with data.healthy_reference=stored"):
         train.build_data(compose_train(learnable, "data.scalars=[log_rms_re_reference]"))
+
+
+def test_a_run_whose_inputs_pair_each_window_with_its_reference_s(schema2_dataset, tmp_path):
+    """data.reference_channel: each item a pair (2, L), the record's window standardized and
+    its stored reference's window at the same place on the record's scale; the network
+    gets in_channels 2; a diagnoser from the checkpoint scores the test split as train.py
+    did; refused, naming both settings, without a stored reference."""
+    from datasets.features import to_length
+
+    reading = ("data.split.by=unit", "model=wdcnn_small", "data.length=512",
+               "+data.record_spectrum={nfft:2048,bins:128}", "data.healthy_reference=stored",
+               "data.reference_channel=true", "trainer.max_epochs=1", "trainer.patience=null")
+    cfg = compose_train(schema2_dataset, *reading)
+    data = train.build_data(cfg)
+    item = data["test"][0]
+    assert item["signal"].shape == (2, 512)
+    x = item["signal"].numpy().astype(np.float64)
+    assert x[0].mean() == pytest.approx(0.0, abs=1e-5) and x[0].std() == pytest.approx(1.0,
+                                                                                      rel=1e-4)
+    # the second channel: the reference's centre window, its mean off, over the record's std
+    ds = data["test"]
+    record = int(ds.records[0])
+    _, measured, reference = ds._measured(record)
+    n = int(ds.record_lengths[0])
+    ref = to_length(np.asarray(reference, np.float64), n)
+    rec = to_length(np.asarray(measured, np.float64), n)
+    start = (n - 512) // 2
+    r, w = ref[start:start + 512], rec[start:start + 512]
+    np.testing.assert_allclose(x[1], (r - r.mean()) / w.std(), rtol=1e-4, atol=1e-5)
+    train.train(cfg, tmp_path)
+    best = tmp_path / "checkpoints" / "best.pt"
+    meta = load_checkpoint(best)["meta"]
+    assert meta["net"]["in_channels"] == 2 and meta["preprocess"]["reference_channel"] is True
+    diag = CNNDiagnoser.from_checkpoint(best, device="cpu")
+    saved = np.load(tmp_path / "test_predictions.npz")
+    records = Records.from_arrays(load_arrays(schema2_dataset, references=True),
+                                  saved["record"])
+    np.testing.assert_allclose(diag.record_outputs(records)[0], saved["scores"], rtol=1e-4,
+                               atol=1e-6)
+    with pytest.raises(train.ConfigError, match="data.reference_channel = true pairs each "
+                       "input with its record's own reference: accepted with "
+                       "data.healthy_reference=stored"):
+        train.build_data(compose_train(schema2_dataset, "data.split.by=unit",
+                                       "data.reference_channel=true"))

@@ -52,5 +52,8 @@ healthy_reference: false     # true or simulated (needs record_spectrum): beside
                              # condition, simulated from the data file's config
                              # (datasets.healthy_reference); stored: minus the record's own
                              # stored healthy reference's, measured as the record is (schema 2)
+reference_channel: false     # true (with healthy_reference: stored): each input a pair, the
+                             # record's window and its reference's at the same place, so that
+                             # the time and crop-spectrum branches read the reference too
 batch_size: 32
 num_workers: 0               # DataLoader workers (IASDataset is fork/spawn-safe)

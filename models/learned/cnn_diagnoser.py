@@ -53,17 +53,20 @@ from .training import (
     tuned_thresholds,
 )
 
-EXTRA_INPUT_DEFAULTS = {"n_scalars": 0, "record_spectrum_bins": 0, "record_spectrum_inputs": 1}
+EXTRA_INPUT_DEFAULTS = {"n_scalars": 0, "record_spectrum_bins": 0, "record_spectrum_inputs": 1,
+                        "in_channels": 1}
 """WDCNN's defaults of the sizes :func:`extra_input_sizes` sets (what older checkpoints imply)."""
 
 
 def extra_input_sizes(scalars=(), record_spectrum: dict | None = None,
-                      healthy_reference: bool = False) -> dict:
+                      healthy_reference: bool = False, reference_channel: bool = False) -> dict:
     """The WDCNN keyword arguments that follow what it reads beside the signal.
 
     ``n_scalars``: the number of ``scalars``; ``record_spectrum_bins``: the
     bins of ``record_spectrum`` (0 without one); ``record_spectrum_inputs``:
-    2 with a ``healthy_reference`` (which needs ``record_spectrum``), else 1.
+    2 with a ``healthy_reference`` (which needs ``record_spectrum``), else 1;
+    ``in_channels``: 2 with a ``reference_channel`` (the record's window and its
+    reference's), else 1.
     """
     spec = check_record_spectrum(record_spectrum)
     if healthy_reference and spec is None:
@@ -71,7 +74,8 @@ def extra_input_sizes(scalars=(), record_spectrum: dict | None = None,
                          "healthy_reference only with a record_spectrum")
     return {"n_scalars": len(check_scalars(scalars)),
             "record_spectrum_bins": spec["bins"] if spec else 0,
-            "record_spectrum_inputs": 2 if healthy_reference else 1}
+            "record_spectrum_inputs": 2 if healthy_reference else 1,
+            "in_channels": 2 if reference_channel else 1}
 
 
 def _rows(extras: dict, owner: np.ndarray) -> dict:
@@ -122,6 +126,10 @@ class CNNDiagnoser:
         own healthy reference (:class:`~datasets.healthy_reference.StoredReference`;
         needs ``Records.references``); each record's residual against it is
         read as a second row of the record spectrum.
+    reference_channel : bool
+        With a StoredReference: each input a pair, the record's window and its
+        reference's at the same place, so that the time and crop-spectrum branches read
+        the reference too (the network's ``in_channels`` 2).
     net : dict, optional
         Keyword arguments of :class:`models.learned.cnn1d.WDCNN` (``n_scalars`` and
         ``record_spectrum_bins`` follow ``scalars`` and ``record_spectrum``).
@@ -156,7 +164,8 @@ class CNNDiagnoser:
                  hop: int | None = None, whole: bool = False, normalize: str = "standardize",
                  order_domain: bool = False, samples_per_rev: int = 1024,
                  scalars=(), record_spectrum: dict | None = None,
-                 healthy_reference=None, net: dict | None = None, epochs: int = 30,
+                 healthy_reference=None, reference_channel: bool = False,
+                 net: dict | None = None, epochs: int = 30,
                  batch_size: int = 32,
                  lr: float = 1e-3, weight_decay: float = 1e-4,
                  contribution_weight: float = 1.0, val_fraction: float = 0.2,
@@ -172,6 +181,7 @@ class CNNDiagnoser:
         self.scalars = scalars
         self.record_spectrum = record_spectrum
         self.healthy_reference = healthy_reference
+        self.reference_channel = reference_channel
         self.net = net
         self.epochs = epochs
         self.batch_size = batch_size
@@ -206,7 +216,8 @@ class CNNDiagnoser:
                     "hop": self.hop if self.window is not None else None,
                     "normalize": self.normalize, "scalars": self.scalars,
                     "record_spectrum": self.record_spectrum,
-                    "healthy_reference": self.healthy_reference, **changes}
+                    "healthy_reference": self.healthy_reference,
+                    "reference_channel": self.reference_channel, **changes}
         return Preprocessor(**settings)
 
     def prepare(self, records: Records) -> list[Prepared]:
@@ -264,7 +275,8 @@ class CNNDiagnoser:
             size = p.signal.size
             n = self.model_.used_length(size)
             self.model_.check_length(n, "a record's length (whole=True)")
-            items.append(pre.cut(p.signal, (size - n) // 2, n).astype(np.float32))
+            items.append(pre.cut(p.signal, (size - n) // 2, n,
+                                 reference=p.reference).astype(np.float32))
         return items
 
     def preprocess(self, records: Records, prepared: list[Prepared] | None = None
@@ -287,7 +299,8 @@ class CNNDiagnoser:
         items, owner = [], []
         for i, p in enumerate(prepared):
             for start in pre.starts(p.signal.size):
-                items.append(pre.cut(p.signal, int(start)).astype(np.float32))
+                items.append(pre.cut(p.signal, int(start),
+                                     reference=p.reference).astype(np.float32))
                 owner.append(i)
         return np.asarray(items, np.float32), np.asarray(owner, np.int64)
 
@@ -296,7 +309,8 @@ class CNNDiagnoser:
     def _net_kwargs(self, input_length: int) -> dict:
         return {**tied_to_length(self.net, input_length),
                 **extra_input_sizes(self.scalars, self.record_spectrum,
-                                    self.healthy_reference is not None)}
+                                    self.healthy_reference is not None,
+                                    self.reference_channel)}
 
     def _build(self, input_length: int) -> WDCNN:
         net = WDCNN(**self._net_kwargs(input_length))
@@ -360,7 +374,7 @@ class CNNDiagnoser:
         cuda_ids = [device.index or 0] if device.type == "cuda" else []
         with torch.random.fork_rng(devices=cuda_ids), deterministic(device.type == "cpu"):
             torch.manual_seed(self.seed)
-            model = self._build(x.shape[1]).to(device)
+            model = self._build(x.shape[-1]).to(device)
             optimizer = torch.optim.AdamW(model.parameters(), lr=self.lr,
                                           weight_decay=self.weight_decay)
             scheduler = torch.optim.lr_scheduler.CosineAnnealingLR(optimizer,
@@ -378,7 +392,7 @@ class CNNDiagnoser:
         model.eval()
         self.model_, self.device_ = model, device
         self.history_, self.best_epoch_ = fitter.history, fitter.best_epoch
-        self.input_length_, self.fs_ = int(x.shape[1]), float(records.fs)
+        self.input_length_, self.fs_ = int(x.shape[-1]), float(records.fs)
         self.thresholds_ = fixed
         if tune and val_items is not None:
             out = run_batches(model, self._loader(val_items, False, device), device=device,
@@ -410,10 +424,11 @@ class CNNDiagnoser:
         if self.whole:
             x = self.whole_records(records, prepared)
             owner = np.arange(len(x))
-            sampler = {"batch_sampler": LengthBatches([v.size for v in x], self.batch_size)}
+            sampler = {"batch_sampler": LengthBatches([v.shape[-1] for v in x],
+                                                      self.batch_size)}
         else:
             x, owner = self.preprocess(records, prepared)
-            self.model_.check_length(int(x.shape[1]), self._length_name())
+            self.model_.check_length(int(x.shape[-1]), self._length_name())
             sampler = {"batch_size": self.batch_size}
         dummy = np.zeros((len(x), N_KINDS))
         extras = _rows(self.extra_inputs(records, prepared), owner)
@@ -466,7 +481,8 @@ class CNNDiagnoser:
                                "scalars": list(check_scalars(self.scalars)),
                                "record_spectrum": check_record_spectrum(self.record_spectrum),
                                "healthy_reference": None if reference is None
-                               else reference.to_dict()}}
+                               else reference.to_dict(),
+                               "reference_channel": bool(self.reference_channel)}}
 
     def save(self, path) -> Path:
         """Save the fitted network with what predicting needs (a checkpoint file)."""
@@ -482,11 +498,12 @@ class CNNDiagnoser:
             raise ValueError(f"{path} holds no 'meta' (network and preprocessing settings)")
         out = cls(net=meta["net"], device=device, **meta["preprocess"])
         sizes = extra_input_sizes(out.scalars, out.record_spectrum,
-                                  out.healthy_reference is not None)
+                                  out.healthy_reference is not None, out.reference_channel)
         if any(meta["net"].get(k, EXTRA_INPUT_DEFAULTS[k]) != v for k, v in sizes.items()):
             raise ValueError(f"{path}: its network's n_scalars / record_spectrum_bins / "
-                             "record_spectrum_inputs do not match its preprocessing's "
-                             "scalars / record_spectrum / healthy_reference")
+                             "record_spectrum_inputs / in_channels do not match its "
+                             "preprocessing's scalars / record_spectrum / healthy_reference "
+                             "/ reference_channel")
         out.device_ = resolve_device(device)
         out.model_ = WDCNN(**meta["net"]).to(out.device_)
         out.model_.load_state_dict(state["model"])

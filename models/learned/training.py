@@ -160,7 +160,8 @@ class ArrayItems(torch.utils.data.Dataset):
 
     def __init__(self, signals, kinds: np.ndarray, contributions: np.ndarray,
                  record: np.ndarray, extras: dict | None = None):
-        # (m, L) for inputs of one length, a list of 1D arrays for whole records
+        # (m, L) or (m, 2, L) for inputs of one length, a list of (L,) or (2, L) arrays for
+        # whole records
         self.signals = torch.from_numpy(np.ascontiguousarray(signals, np.float32)) \
             if isinstance(signals, np.ndarray) else \
             [torch.from_numpy(np.ascontiguousarray(x, np.float32)) for x in signals]
@@ -175,7 +176,9 @@ class ArrayItems(torch.utils.data.Dataset):
         return len(self.signals)
 
     def __getitem__(self, i):
-        item = {"signal": self.signals[i][None, :], "kinds": self.kinds[i],
+        signal = self.signals[i]
+        item = {"signal": signal if signal.ndim == 2 else signal[None, :],  # (channels, L)
+                "kinds": self.kinds[i],
                 "contributions": self.contributions[i], "record": self.record[i]}
         item.update({k: v[i] for k, v in self.extras.items()})
         return item

@@ -269,3 +269,34 @@ def test_the_level_against_the_reference_does_not_grow_with_speed():
     with pytest.raises(ValueError, match="log_rms_re_reference'.: needs each record's healthy "
                                          r"reference \(data.healthy_reference=stored\)"):
         record_scalars(record, names)
+
+
+def test_a_window_paired_with_its_reference_s_keeps_the_reference_s_level():
+    """normalize_pair: standardize divides both by the input's own deviation (a reference
+    half as strong stays half as strong), nominal and none treat each alone; a Preprocessor
+    with reference_channel cuts the pair at each start and needs a StoredReference."""
+    from datasets.features import normalize_pair
+    from datasets.healthy_reference import StoredReference
+
+    t = np.arange(4096) / FS
+    record = 20.0 + 0.2 * np.sin(2 * np.pi * 300.0 * t)
+    reference = 19.0 + 0.1 * np.sin(2 * np.pi * 300.0 * t)
+    pair = normalize_pair(record, reference, "standardize")
+    assert pair.shape == (2, 4096)
+    np.testing.assert_allclose(pair[0], normalize(record, "standardize"), atol=1e-12)
+    assert pair[1].std() == pytest.approx(0.5, rel=1e-9) and abs(pair[1].mean()) < 1e-12
+    np.testing.assert_allclose(normalize_pair(record, reference, "nominal")[1],
+                               normalize(reference, "nominal"), atol=1e-15)
+    spec = {"nfft": 4096, "bins": 64, "floor_db": -60.0}
+    stored = StoredReference(spec, False, 1024).to_dict()
+    pre = Preprocessor(fs=FS, record_spectrum=spec, healthy_reference=stored, length=1024,
+                       window=512, hop=256, normalize="standardize", reference_channel=True)
+    inputs, _ = pre(record, reference=reference)
+    assert inputs.shape == (3, 2, 512)
+    start = (4096 - 1024) // 2 + 256
+    np.testing.assert_allclose(inputs[1], normalize_pair(record[start:start + 512],
+                                                         reference[start:start + 512],
+                                                         "standardize"), atol=1e-6)
+    with pytest.raises(ValueError, match="reference_channel = True reads each record's own "
+                                         "healthy reference: accepted with a StoredReference"):
+        Preprocessor(fs=FS, reference_channel=True)
