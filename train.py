@@ -38,7 +38,6 @@ code 2 and one line naming the field.
 
 from __future__ import annotations
 
-import csv
 import importlib.util
 import json
 import math
@@ -48,11 +47,10 @@ from pathlib import Path
 
 import numpy as np
 
+from models.learned.metrics_file import METRIC_COLUMNS, MetricsCSV, read_metrics  # noqa: F401
+
 EXIT_CONFIG = 2
 EXIT_INTERRUPTED = 130
-METRIC_COLUMNS = ("epoch", "train_loss", "train_bce", "train_contribution", "val_loss",
-                  "val_bce", "val_contribution", "val_exact_match", "val_macro_f1",
-                  "val_contribution_mae", "lr", "seconds")
 RESUME_MUST_MATCH = ("data", "model", "optimizer", "seed")
 """Config sections a resumed run must share with the checkpoint (trainer.* may change)."""
 
@@ -462,39 +460,6 @@ def check_resumable(saved: dict, current: dict, ckpt: Path) -> None:
         raise ConfigError(f"trainer.resume: {ckpt} was trained with another config ({shown}): "
                           f"accepted the same {', '.join(RESUME_MUST_MATCH)}; only trainer.* "
                           "may change")
-
-
-# -- outputs ------------------------------------------------------------------------------
-
-class MetricsCSV:
-    """metrics.csv, one row per epoch, flushed each epoch (truncated on resume)."""
-
-    def __init__(self, path: Path, keep_epochs: int = 0, extra: tuple = ()):
-        self.path = path
-        self.columns = (*METRIC_COLUMNS, *extra)  # extra: e.g. each validation SNR's
-        rows = []
-        if keep_epochs and path.exists():
-            with open(path, newline="") as fh:
-                # A run killed mid-write leaves a partial last row: only whole ones count.
-                rows = [r for r in csv.DictReader(fh)
-                        if None not in r.values() and r["epoch"].isdigit()
-                        and int(r["epoch"]) <= keep_epochs]
-        with open(path, "w", newline="") as fh:
-            writer = csv.DictWriter(fh, fieldnames=self.columns, extrasaction="ignore")
-            writer.writeheader()
-            writer.writerows(rows)
-
-    def append(self, row: dict) -> None:
-        with open(self.path, "a", newline="") as fh:
-            csv.DictWriter(fh, fieldnames=self.columns, extrasaction="ignore").writerow(
-                {k: row.get(k, "") for k in self.columns})
-
-
-def read_metrics(path) -> list[dict]:
-    """metrics.csv as a list of dicts of floats."""
-    with open(path, newline="") as fh:
-        return [{k: float(v) if v not in ("", None) else math.nan for k, v in r.items()}
-                for r in csv.DictReader(fh)]
 
 
 # -- the run ------------------------------------------------------------------------------

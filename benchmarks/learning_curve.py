@@ -23,7 +23,6 @@ from more records.
 from __future__ import annotations
 
 import argparse
-import csv
 import json
 import math
 import sys
@@ -45,10 +44,10 @@ def compose_train(overrides: list[str]):
 def checkpoint_point(run_dir: Path, monitor: str) -> dict:
     """The run's validation exact match at the epoch its ``monitor`` chose, from its
     ``metrics.csv`` (the lowest loss, or the highest of a score)."""
-    with open(run_dir / "metrics.csv", newline="") as f:
-        rows = [{k: float(v) for k, v in row.items() if v not in ("", None)}
-                for row in csv.DictReader(f)]
-    rows = [r for r in rows if math.isfinite(r.get(monitor, math.nan))]
+    from models.learned.metrics_file import read_metrics
+
+    rows = [r for r in read_metrics(run_dir / "metrics.csv")
+            if math.isfinite(r.get(monitor, math.nan))]
     if not rows:
         raise SystemExit(f"{run_dir}: no epoch with a finite {monitor}")
     pick = (min if monitor.endswith("loss") else max)(rows, key=lambda r: r[monitor])

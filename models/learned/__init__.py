@@ -6,8 +6,10 @@
 - :mod:`~models.learned.checkpoint`: checkpoints, written atomically;
 - :mod:`~models.learned.cnn_diagnoser`: the network with the fit / predict face of
   :mod:`models.base`; :mod:`~models.learned.cnn_ensemble`: several, averaged;
-- :mod:`~models.learned.calibration`: calibration of the presence probabilities.
+- :mod:`~models.learned.calibration`: calibration of the presence probabilities;
+- :mod:`~models.learned.joint`: the compound set decided jointly from the six scores;
+- :mod:`~models.learned.metrics_file`: a training run's ``metrics.csv``.
 
-Every module here but ``calibration`` imports torch; the public names are listed by
-:mod:`models` (imported lazily).
+Every module here but ``calibration``, ``joint`` and ``metrics_file`` imports torch; the
+public names are listed by :mod:`models` (imported lazily).
 """
