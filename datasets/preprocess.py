@@ -22,7 +22,9 @@ one record as measured, in this order:
 4. a crop of ``length`` samples (:func:`~datasets.features.crop_start`), then
    windows of ``window`` samples every ``hop``
    (:func:`~datasets.features.window_starts`), each normalized on its own
-   samples (:func:`~datasets.features.normalize`).
+   samples (:func:`~datasets.features.normalize`); with ``reference_channel``,
+   each paired with the stored reference's window at the same place
+   (:func:`~datasets.features.normalize_pair`).
 
 Noise is not added here: :class:`datasets.torch_dataset.IASDataset` adds it
 (training, evaluation) and the benchmark adds its own (a seeded stream of its
