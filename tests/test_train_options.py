@@ -69,7 +69,8 @@ def test_the_checkpoint_can_be_chosen_across_validation_snrs(learnable, tmp_path
             train.build_data(compose_train(learnable, f"data.val_snr_db={bad}"))
 
 
-@pytest.mark.parametrize("winner", [None, "joint"], ids=["as-checked", "joint-wins"])
+@pytest.mark.parametrize("winner", [pytest.param(None, marks=pytest.mark.slow), "joint"],
+                         ids=["as-checked", "joint-wins"])  # the joint branch in the default suite
 def test_the_benchmark_decides_the_cnn_s_compound_set_jointly_where_validation_says(
         learnable, tmp_path, capsys, monkeypatch, winner):
     """--cnn-joint: at each SNR, joint_check on the run's validation records (halves by

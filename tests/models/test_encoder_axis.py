@@ -146,6 +146,7 @@ def test_the_baselines_read_as_diagnosis_py_s_options_say(schema2_dataset, tmp_p
         assert list(orders) == list(range(6, 13))
 
 
+@pytest.mark.slow  # ~20 s: trains a CNN for the axis to score
 def test_the_encoder_axis_scores_a_checkpoint_s_cnn(schema2_dataset, tmp_path):  # noqa: F811
     """The CNN on the axis: a checkpoint trained on the fold's split, scored on each
     encoder's measured IAS by its own thresholds (no joint decision, as in the run)."""
