@@ -149,6 +149,13 @@ def fit_and_score(split: dict, on_validation: bool = False, fit_on: str = "train
     return np.concatenate([split["train"], split["val"]]), split["test"]
 
 
+def save_predictions(path: Path, predictions: dict) -> None:
+    """``predictions`` into ``path`` whole or not at all (written aside, then renamed)."""
+    part = path.with_name(path.stem + ".part.npz")
+    np.savez_compressed(part, **predictions)
+    part.replace(path)
+
+
 def run_split(data, train, test, args, snrs, label, checkpoints=(), val=None, powers=None,
               on_row=None, predictions=None):
     """Rows of every method on one split; ``checkpoints``: the CNN's (several: an
@@ -236,6 +243,8 @@ def run_split(data, train, test, args, snrs, label, checkpoints=(), val=None, po
                                       == np.asarray(data["kinds"][test], bool), axis=1)
             if predictions is not None:
                 predictions[f"{label}/record"] = np.asarray(data["index"][test])
+                # the truth beside, so that runs joined later can be paired record by record
+                predictions[f"{label}/truth"] = np.asarray(data["kinds"][test], bool)
                 key = f"{label}/{name}/{snr:g}"
                 predictions[f"{key}/scores"] = np.asarray(diagnosis.scores, np.float32)
                 predictions[f"{key}/kinds"] = np.asarray(diagnosis.kinds, bool)
@@ -545,6 +554,7 @@ def main(argv=None) -> int:
         row["provenance"] = source if row["method"] == "cnn" else {**source, "checkpoints": {}}
         rows.append(row)
         (out / "results.json").write_text(json.dumps(rows, indent=1, default=str))
+        save_predictions(out / "predictions.npz", predictions)
 
     if (args.cnn_checkpoint or not args.on_validation) and not args.operating_split_only:
         train, test = fit_and_score(split, args.on_validation, args.baselines_fit_on)
@@ -567,7 +577,7 @@ def main(argv=None) -> int:
     text = table(rows)
     (out / "results.md").write_text(text + "\n")
     (out / "results.json").write_text(json.dumps(rows, indent=1, default=str))
-    np.savez_compressed(out / "predictions.npz", **predictions)
+    save_predictions(out / "predictions.npz", predictions)
     figure(rows, out / "accuracy_vs_snr.png")
     print("\n" + text)
     print(f"\ntable: {out / 'results.md'}, {out / 'results.json'}; "

@@ -73,6 +73,7 @@ def test_the_schema_2_benchmark_runs_with_every_method(schema2_dataset, tmp_path
     saved = np.load(out / "predictions.npz")
     np.testing.assert_array_equal(np.sort(saved["unit/record"]), test_ids)
     order = np.argsort(np.argsort(saved["unit/record"]))
+    np.testing.assert_array_equal(saved["unit/truth"], truth[order])  # for merge_results
     for row in cnn:
         snr = f"{row['snr_db']:g}"
         paired = row["paired"]

@@ -1,7 +1,9 @@
 """benchmarks/merge_results.py joins the rows of runs on one test split, and only those."""
 
 import json
+from pathlib import Path
 
+import numpy as np
 import pytest
 
 from tests.conftest import load_benchmark
@@ -61,3 +63,50 @@ def test_a_method_the_file_lacks_or_a_missing_file_is_refused(tmp_path, capsys):
         with pytest.raises(SystemExit):
             merge.main([*argv, "--out", str(tmp_path / "merged")])
         assert message in capsys.readouterr().err
+
+
+def _predictions(path, split, methods, records, truth, decided):
+    """``predictions.npz`` beside ``path`` as diagnosis.py writes it: ``decided`` maps a
+    method to its (n, 6) decisions at SNR 0."""
+    saved = {f"{split}/record": np.asarray(records), f"{split}/truth": np.asarray(truth, bool)}
+    for method in methods:
+        saved[f"{split}/{method}/0/kinds"] = np.asarray(decided[method], bool)
+        saved[f"{split}/{method}/0/scores"] = np.asarray(decided[method], np.float32)
+    np.savez_compressed(path.with_name("predictions.npz"), **saved)
+
+
+def test_runs_apart_are_paired_record_by_record_against_the_strongest(tmp_path):
+    merge = load_benchmark("merge_results")
+    (tmp_path / "a").mkdir(), (tmp_path / "b").mkdir()
+    truth = np.zeros((10, 6), bool)
+    truth[:, 0] = True
+    cnn = truth.copy()
+    cnn[:2, 0] = False                  # the CNN misses records 0, 1
+    envelope = truth.copy()
+    envelope[2:9, 0] = False            # the envelope misses 2-8 (right on 0, 1, 9)
+    coherence = ~truth                  # never right
+    decided = {"cnn": cnn, "envelope": envelope, "coherence": coherence}
+    a = _write(tmp_path / "a" / "results.json",
+               [{**_row("cnn", 0.0, n_test=10, exact=0.8), "paired": {"stale": True}}])
+    b = _write(tmp_path / "b" / "results.json",
+               [_row("envelope", 0.0, n_test=10, exact=0.3),
+                _row("coherence", 0.0, n_test=10, exact=0.0)])
+    _predictions(Path(a), "record", ["cnn"], np.arange(10), truth, decided)
+    _predictions(Path(b), "record", ["envelope", "coherence"], np.arange(10), truth, decided)
+    out = tmp_path / "merged"
+    assert merge.main([a, b, "--out", str(out)]) == 0
+    cnn_row = json.loads((out / "results.json").read_text())[0]
+    # discordant: CNN alone right on 2-8 (7), the envelope alone on 0, 1 (2)
+    assert cnn_row["paired"] == {"against": "envelope", "test": "McNemar, exact",
+                                 "a_only": 7, "b_only": 2,
+                                 "p_value": pytest.approx(0.1796875)}
+    with np.load(out / "predictions.npz") as saved:
+        assert sorted(saved) == sorted(["record/record", "record/truth"] + [
+            f"record/{m}/0/{k}" for m in decided for k in ("kinds", "scores")])
+        assert np.array_equal(saved["record/envelope/0/kinds"], envelope)
+    # another test split's records: refused before anything is written
+    _predictions(Path(b), "record", ["envelope", "coherence"], np.arange(1, 11), truth,
+                 decided)
+    with pytest.raises(SystemExit):
+        merge.main([a, b, "--out", str(tmp_path / "refused")])
+    assert not (tmp_path / "refused").exists()
