@@ -190,6 +190,8 @@ def run_split(data, train, test, args, snrs, label, checkpoints=(), val=None, po
         and not args.on_validation  # validation records no baseline is fitted on
 
     validation_scores = {}  # SNR -> the CNN's presence scores of the validation records
+    adapt = bool(checkpoints) and args.cnn_adapt_healthy and label == "operating" \
+        and val is not None and len(val) > 0 and not args.on_validation
 
     def scores_of_validation(cnn, snr):
         """The CNN's scores of the validation records with noise at ``snr`` (a stream
@@ -292,17 +294,74 @@ def run_split(data, train, test, args, snrs, label, checkpoints=(), val=None, po
             print(f"  {label:9s} {name:9s} SNR {snr:>5}: exact {scores['exact_match']:.3f} "
                   f"macro-F1 {scores['macro_f1']:.3f} MAE {scores['contribution_mae']:.3f} "
                   f"{seconds * 1e3:.1f} ms/record", flush=True)
+            if name == "cnn" and adapt:
+                rows.append(adapted_row(method, rows[-1], records, data, val,
+                                        scores_of_validation(method, snr), test, snr, args,
+                                        label, power, right, predictions))
+                if on_row is not None:
+                    on_row(rows[-1])
         if name == "cnn":
             method.joint_ = None  # the next split's CNN decides by its thresholds again
-    for row in rows:  # the CNN against the strongest other method, record by record
-        others = [r for r in rows if r["snr_db"] == row["snr_db"] and r["method"] != "cnn"]
-        if row["method"] != "cnn" or not others:
+    for row in rows:  # each CNN row against the strongest other method, record by record
+        others = [r for r in rows if r["snr_db"] == row["snr_db"]
+                  and r["method"] not in CNN_ROWS]
+        if row["method"] not in CNN_ROWS or not others:
             continue
         best = max(others, key=lambda r: r["exact_match"])
         row["paired"] = {"against": best["method"], "test": "McNemar, exact",
-                         **mcnemar_exact(right["cnn", row["snr_db"]],
+                         **mcnemar_exact(right[row["method"], row["snr_db"]],
                                          right[best["method"], row["snr_db"]])}
     return rows
+
+
+#: The rows of the CNN: its own, and its label-free adaptation (--cnn-adapt-healthy).
+CNN_ROWS = ("cnn", "cnn_adapted")
+
+
+def adapted_row(cnn, row, records, data, val, val_scores, test, snr, args, label, power,
+                right, predictions) -> dict:
+    """The ``cnn_adapted`` row beside the CNN's ``row`` at one SNR: its scores of the test
+    ``records`` carried to their condition by the healthy runs there
+    (benchmarks/support/adapted.py), decided by the same thresholds, calibrated by the
+    same temperature (fitted on validation)."""
+    from benchmarks.support.adapted import healthy_shift
+    from models.learned.training import diagnosis_of
+
+    start = time.perf_counter()
+    shift, (n_val, n_test) = healthy_shift(cnn, data, val, test, snr, args.seed, power)
+    scores, contribution_logits = cnn.record_outputs(records)
+    diagnosis = diagnosis_of(shift.probabilities(scores), contribution_logits,
+                             cnn.thresholds_)
+    seconds = (time.perf_counter() - start) / max(len(test), 1)
+    scored = evaluate(diagnosis, data["kinds"][test], data["contributions"][test],
+                      interaction=(data["interaction"][test] if "interaction" in data
+                                   else None))
+    right["cnn_adapted", snr] = np.all(np.asarray(diagnosis.kinds, bool)
+                                       == np.asarray(data["kinds"][test], bool), axis=1)
+    if predictions is not None:
+        key = f"{label}/cnn_adapted/{snr:g}"
+        predictions[f"{key}/scores"] = np.asarray(diagnosis.scores, np.float32)
+        predictions[f"{key}/kinds"] = np.asarray(diagnosis.kinds, bool)
+    calibration = None
+    if row.get("calibration") is not None:  # the CNN's temperature, fitted on validation
+        calibration = calibrated(val_scores, data, val, test, diagnosis, snr, args,
+                                 f"{label}_adapted")
+    print(f"  {label:9s} cnn_adapted SNR {snr:>5}: exact {scored['exact_match']:.3f} "
+          f"macro-F1 {scored['macro_f1']:.3f} ({n_test} healthy runs at the test "
+          f"condition, {n_val} at validation's)", flush=True)
+    return {**row, "method": "cnn_adapted",
+            **{k: scored[k] for k in ("exact_match", "macro_f1", "contribution_mae",
+                                      "contribution_mae_right", "contribution_mae_wrong",
+                                      "contribution_mae_compound", "by_compound",
+                                      "per_kind")},
+            "by_interaction": scored.get("by_interaction"),
+            "seconds_per_record": row["seconds_per_record"] + seconds,
+            "calibration": calibration, "threshold_check": None, "joint_check": None,
+            "paired": None,
+            "adaptation": {"from": "healthy runs: pairs of stored references of one unit "
+                                   "at one condition", "fault_labels_read": "none at the "
+                                   "test condition", "runs_validation": n_val,
+                           "runs_test": n_test, **shift.as_dict()}}
 
 
 def main(argv=None) -> int:
@@ -340,6 +399,12 @@ def main(argv=None) -> int:
                              "its per-kind thresholds on validation halves by unit "
                              "(joint_check in the row); fitted on the validation records "
                              "at that SNR, read as scored")
+    parser.add_argument("--cnn-adapt-healthy", action="store_true",
+                        help="on the split by operating condition, a row of its own "
+                             "(cnn_adapted): the checkpoint's validation thresholds and "
+                             "temperature carried to the test condition by the units' "
+                             "healthy runs there (pairs of stored references; "
+                             "models.learned.adaptation), no fault label read there")
     parser.add_argument("--methods", nargs="+",
                         choices=("cnn", "coherence", "envelope", "trees", "spectrum_trees"),
                         default=["cnn", "coherence", "envelope"],
@@ -440,6 +505,10 @@ def main(argv=None) -> int:
         parser.error("--cnn-tune-snr: accepted with --cnn-checkpoint or "
                      "--cnn-operating-checkpoint, and without --on-validation (it tunes on "
                      "the validation split, which must not then score it)")
+    if args.cnn_adapt_healthy and (args.on_validation or not args.cnn_operating_checkpoint
+                                   or args.no_operating_split):
+        parser.error("--cnn-adapt-healthy: accepted with --cnn-operating-checkpoint and the "
+                     "operating split, without --on-validation")
     if args.cnn_joint and (args.on_validation or not checkpoints):
         parser.error("--cnn-joint: accepted with --cnn-checkpoint or "
                      "--cnn-operating-checkpoint, and without --on-validation (it is fitted "
@@ -479,6 +548,11 @@ def main(argv=None) -> int:
         has_references = "references" in f
     if args.noise_cut_factor is not None and args.noise_on != "vibration":
         print("diagnosis: error: --noise-cut-factor: accepted with --noise-on vibration only",
+              file=sys.stderr)
+        return 2
+    if args.cnn_adapt_healthy and not has_references:
+        print(f"diagnosis: error: --cnn-adapt-healthy: {args.data[0]} holds no references "
+              "(the units' healthy runs it reads): accepted a schema-2 file with references",
               file=sys.stderr)
         return 2
     if args.noise_on in ("reference", "vibration") and not has_references:

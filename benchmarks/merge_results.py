@@ -109,10 +109,11 @@ def paired_again(rows, predictions) -> None:
         kinds = predictions.get(f"{r['split']}/{r['method']}/{r['snr_db']:g}/kinds")
         return None if truth is None or kinds is None else np.all(kinds == truth, axis=1)
 
+    cnn_rows = ("cnn", "cnn_adapted")  # the CNN's own and its label-free adaptation
     for row in rows:
-        others = [r for r in rows if r["method"] != "cnn" and r["split"] == row["split"]
+        others = [r for r in rows if r["method"] not in cnn_rows and r["split"] == row["split"]
                   and r["snr_db"] == row["snr_db"]]
-        if row["method"] != "cnn" or not others:
+        if row["method"] not in cnn_rows or not others:
             continue
         best = max(others, key=lambda r: r["exact_match"])
         a, b = right(row), right(best)

@@ -8,8 +8,10 @@
   :mod:`models.base`; :mod:`~models.learned.cnn_ensemble`: several, averaged;
 - :mod:`~models.learned.calibration`: calibration of the presence probabilities;
 - :mod:`~models.learned.joint`: the compound set decided jointly from the six scores;
+- :mod:`~models.learned.adaptation`: its scores carried to a new condition by healthy runs;
 - :mod:`~models.learned.metrics_file`: a training run's ``metrics.csv``.
 
-Every module here but ``calibration``, ``joint`` and ``metrics_file`` imports torch; the
+Every module here but ``adaptation``, ``calibration``, ``joint`` and ``metrics_file``
+imports torch; the
 public names are listed by :mod:`models` (imported lazily).
 """
