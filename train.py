@@ -414,14 +414,40 @@ def build_optimizer(cfg, model):
     elif sched == "plateau":
         from models.learned.training import MONITORS
 
+        factor, patience, floor = _plateau(opt)
         scheduler = torch.optim.lr_scheduler.ReduceLROnPlateau(
-            optimizer, mode=MONITORS.get(str(cfg.trainer.monitor), "min"), factor=0.5,
-            patience=max(1, int(cfg.trainer.patience or 10) // 3))
+            optimizer, mode=MONITORS.get(str(cfg.trainer.monitor), "min"), factor=factor,
+            patience=patience, min_lr=floor)
     elif sched in ("none", "None"):
         scheduler = None
     else:
         raise ConfigError(f"optimizer.scheduler = {sched!r}: accepted cosine, plateau or none")
     return optimizer, scheduler
+
+
+def _plateau(opt) -> tuple[float, int, float]:
+    """``optimizer.plateau``'s factor, patience and min_lr, checked."""
+    plateau = opt.get("plateau") or {}
+    factor, patience = plateau.get("factor", 0.5), plateau.get("patience", 3)
+    floor = plateau.get("min_lr", 1.0e-5)
+    if not (isinstance(factor, (int, float)) and 0 < factor < 1):
+        raise ConfigError(f"optimizer.plateau.factor = {factor!r}: accepted 0 < factor < 1")
+    if isinstance(patience, bool) or not isinstance(patience, int) or patience < 1:
+        raise ConfigError(f"optimizer.plateau.patience = {patience!r}: accepted an integer "
+                          ">= 1 [epochs]")
+    if not (isinstance(floor, (int, float)) and 0 < floor < float(opt.lr)):
+        raise ConfigError(f"optimizer.plateau.min_lr = {floor!r}: accepted 0 < min_lr < "
+                          f"optimizer.lr = {opt.lr}")
+    return float(factor), int(patience), float(floor)
+
+
+def _stop_at_plateau(cfg) -> dict:
+    """The Fitter's plateau criterion under ``optimizer.scheduler=plateau``: stop once the
+    LR is at ``optimizer.plateau.min_lr`` and its patience has passed there."""
+    if str(cfg.optimizer.scheduler) != "plateau":
+        return {}
+    _, patience, floor = _plateau(cfg.optimizer)
+    return {"stop_at_lr": floor, "plateau_patience": patience}
 
 
 def _loader(dataset, cfg, *, train: bool, device):
@@ -534,14 +560,15 @@ def _train(cfg, output_dir) -> dict:
                         max_epochs=trainer.max_epochs, patience=trainer.patience,
                         min_delta=float(trainer.min_delta), monitor=str(trainer.monitor),
                         grad_clip=trainer.grad_clip, progress=bool(trainer.progress),
-                        keep_best=False)
+                        keep_best=False, **_stop_at_plateau(cfg))
     except ValueError as err:
         raise ConfigError(f"trainer.{err}") from None
     if saved is not None:
         fitter.load_state_dict(saved)
         # Early stopping by this run's patience (it may have been raised to go on).
-        fitter.stopped_early = fitter.patience is not None and \
-            fitter.bad_epochs >= fitter.patience
+        fitter.plateau_reached = fitter.at_plateau()
+        fitter.stopped_early = fitter.plateau_reached or (
+            fitter.patience is not None and fitter.bad_epochs >= fitter.patience)
         print(f"train: resuming {resume_from} after epoch {fitter.epoch}; outputs in {run_dir}",
               flush=True)
 
@@ -625,7 +652,8 @@ def _train(cfg, output_dir) -> dict:
         "split_by": str(cfg.data.split.by), "test_loss": out["loss"],
         "best_epoch": best["best_epoch"], "monitor": str(trainer.monitor),
         "best_value": best["best"], "epochs_run": fitter.epoch,
-        "stopped_early": fitter.stopped_early, "train_seconds": seconds,
+        "stopped_early": fitter.stopped_early, "plateau_reached": fitter.plateau_reached,
+        "train_seconds": seconds,
         "device": str(device), "n_params": model.n_params(), "input_length": data["length"],
         "thresholds": thresholds.tolist(), "run_dir": _shown_path(run_dir)}
     (run_dir / "test_metrics.json").write_text(json.dumps(_json_safe(summary), indent=2))

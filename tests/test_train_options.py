@@ -189,3 +189,30 @@ def test_a_run_whose_inputs_pair_each_window_with_its_reference_s(schema2_datase
                        "data.healthy_reference=stored"):
         train.build_data(compose_train(schema2_dataset, "data.split.by=unit",
                                        "data.reference_channel=true"))
+
+
+def test_a_plateau_schedule_trains_until_its_floor_has_had_its_patience(learnable, tmp_path):
+    """optimizer.scheduler=plateau: the LR comes down on each plateau of the monitor and
+    the run stops at the floor (a plateau criterion, not a fixed number of epochs); its
+    settings are refused naming the field, before any work."""
+    for bad, message in (("factor:1.5", "optimizer.plateau.factor = 1.5: accepted 0 <"),
+                         ("patience:0", "optimizer.plateau.patience = 0: accepted an"),
+                         ("min_lr:0.1", "optimizer.plateau.min_lr = 0.1: accepted 0 <")):
+        # (optimizer.lr is 3e-3 here)
+        cfg = compose_train(learnable, "model=wdcnn_small", "optimizer.scheduler=plateau",
+                            f"+optimizer.plateau={{{bad}}}")
+        with pytest.raises(train.ConfigError, match=message):
+            train.train(cfg, tmp_path / "refused")
+        assert not (tmp_path / "refused" / "metrics.csv").exists()
+    # min_delta large: no epoch beats the first for the run, so it ends at the floor
+    cfg = compose_train(learnable, "model=wdcnn_small", "optimizer.scheduler=plateau",
+                        "+optimizer.plateau={factor:0.5,patience:1,min_lr:7.5e-4}",
+                        "trainer.max_epochs=40", "trainer.patience=null",
+                        "trainer.min_delta=100.0", "trainer.monitor=val_macro_f1")
+    summary = train.train(cfg, tmp_path / "run")
+    rows = train.read_metrics(tmp_path / "run" / "metrics.csv")
+    lrs = [r["lr"] for r in rows]
+    assert lrs[0] == pytest.approx(3e-3) and lrs[-1] == pytest.approx(7.5e-4)
+    assert all(a >= b for a, b in zip(lrs, lrs[1:], strict=False))  # it only comes down
+    assert summary["plateau_reached"] and summary["stopped_early"] and len(rows) < 40
+    assert summary["epochs_run"] == len(rows)

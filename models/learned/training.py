@@ -381,13 +381,21 @@ class Fitter:
         Smallest change that counts as an improvement.
     monitor : str
         One of :data:`MONITORS` (validation quantities need a val loader).
+    stop_at_lr : float or None
+        The plateau criterion, with a ``ReduceLROnPlateau`` scheduler: stop once the
+        learning rate has come down to this floor and ``plateau_patience`` epochs at it
+        have not improved ``monitor`` (the schedule has nothing left to try), whatever
+        ``max_epochs`` (then a cap) and ``patience`` (a backstop) allow.
+    plateau_patience : int
+        Epochs without improvement at the floor before the plateau criterion stops.
     """
 
     def __init__(self, model, optimizer, scheduler=None, *, device: torch.device,
                  amp: bool = True, contribution_weight: float = 1.0, threshold=0.5,
                  max_epochs: int = 30, patience: int | None = None, min_delta: float = 0.0,
                  monitor: str = "val_loss", grad_clip: float | None = None,
-                 progress: bool = False, keep_best: bool = True):
+                 progress: bool = False, keep_best: bool = True,
+                 stop_at_lr: float | None = None, plateau_patience: int = 1):
         if monitor not in MONITORS:
             raise ValueError(f"monitor = {monitor!r}: accepted one of {sorted(MONITORS)}")
         if isinstance(max_epochs, bool) or not isinstance(max_epochs, int) or max_epochs < 1:
@@ -402,6 +410,15 @@ class Fitter:
         self.max_epochs, self.patience, self.min_delta = max_epochs, patience, float(min_delta)
         self.monitor, self.mode = monitor, MONITORS[monitor]
         self.grad_clip, self.progress, self.keep_best = grad_clip, bool(progress), keep_best
+        if stop_at_lr is not None and not isinstance(
+                scheduler, torch.optim.lr_scheduler.ReduceLROnPlateau):
+            raise ValueError("stop_at_lr: accepted with a ReduceLROnPlateau scheduler "
+                             "(optimizer.scheduler=plateau)")
+        self.stop_at_lr, self.plateau_patience = stop_at_lr, int(plateau_patience)
+        self.plateau_reached = False
+        """Whether the plateau criterion (``stop_at_lr``) stopped the run."""
+        self.floor_bad_epochs = 0
+        """Epochs in a row run at the LR floor without improvement."""
         self.epoch = 0
         """The next epoch to run (epochs done so far)."""
         self.best: float | None = None
@@ -479,13 +496,24 @@ class Fitter:
                     self.best_state = copy.deepcopy(self.model.state_dict())
             else:
                 self.bad_epochs += 1
+            at_floor = self.stop_at_lr is not None and lr <= self.stop_at_lr * (1 + 1e-9)
+            self.floor_bad_epochs = self.floor_bad_epochs + 1 if at_floor and not improved \
+                else 0
             self.epoch = epoch + 1
             self.history.append(row)
             if self.patience is not None and self.bad_epochs >= self.patience:
                 self.stopped_early = True
+            if self.at_plateau():
+                self.stopped_early = self.plateau_reached = True
             if on_epoch is not None:
                 on_epoch(self, row, improved)
         return self
+
+    def at_plateau(self) -> bool:
+        """The plateau criterion: ``plateau_patience`` epochs in a row run at the learning
+        rate's floor (``stop_at_lr``) without a better ``monitor``."""
+        return self.stop_at_lr is not None and \
+            self.floor_bad_epochs >= self.plateau_patience
 
     def restore_best(self) -> None:
         """Load the best epoch's weights (kept in memory with ``keep_best``)."""
@@ -498,6 +526,7 @@ class Fitter:
                 "scaler": None if self.scaler is None else self.scaler.state_dict(),
                 "epoch": self.epoch, "best": self.best, "best_epoch": self.best_epoch,
                 "bad_epochs": self.bad_epochs, "stopped_early": self.stopped_early,
+                "floor_bad_epochs": self.floor_bad_epochs,
                 "monitor": self.monitor, "history": list(self.history), "rng": rng_state()}
 
     def load_state_dict(self, state: dict) -> None:
@@ -510,6 +539,7 @@ class Fitter:
         self.epoch, self.best, self.best_epoch = state["epoch"], state["best"], \
             state["best_epoch"]
         self.bad_epochs, self.stopped_early = state["bad_epochs"], state["stopped_early"]
+        self.floor_bad_epochs = int(state.get("floor_bad_epochs", 0))
         self.history = list(state["history"])
         set_rng_state(state["rng"])
 

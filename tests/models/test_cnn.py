@@ -611,3 +611,27 @@ def test_the_diagnoser_reads_a_noisy_record_as_the_dataset_serves_it(single_faul
         np.testing.assert_array_equal(extras[name][owner],
                                       np.stack([it[name].numpy() for it in items]))
     assert extras["record_spectrum"].shape == (len(records), 2, 64)
+
+
+def test_the_plateau_criterion_stops_once_the_floor_lr_has_had_its_patience():
+    """optimizer.scheduler=plateau's stop: the LR halves after each plateau, and the run
+    ends once epochs at the floor have not improved, well before max_epochs."""
+    records, labels, _ = learnable(16, seed=6)
+    x, owner = CNNDiagnoser().preprocess(records)
+    loader = torch.utils.data.DataLoader(
+        ArrayItems(x, labels["kinds"], labels["contributions"], owner), batch_size=8)
+    torch.manual_seed(0)
+    net = WDCNN(channels=(4, 4, 4, 4, 4), hidden=8)
+    optimizer = torch.optim.SGD(net.parameters(), lr=1e-3)
+    # nothing improves after epoch 1, for the scheduler (threshold 10) and the Fitter alike
+    scheduler = torch.optim.lr_scheduler.ReduceLROnPlateau(
+        optimizer, factor=0.5, patience=1, threshold=10.0, threshold_mode="abs", min_lr=2.5e-4)
+    fitter = Fitter(net, optimizer, scheduler, device=torch.device("cpu"), max_epochs=30,
+                    patience=None, min_delta=10.0, stop_at_lr=2.5e-4, plateau_patience=2)
+    fitter.fit(loader, loader)
+    lrs = [row["lr"] for row in fitter.history]
+    # 1e-3 for epochs 1-3 (two bad epochs exceed patience 1), 5e-4 for 4-5, then the floor
+    assert lrs == pytest.approx([1e-3, 1e-3, 1e-3, 5e-4, 5e-4, 2.5e-4, 2.5e-4])
+    assert fitter.plateau_reached and fitter.stopped_early and fitter.epoch == 7
+    with pytest.raises(ValueError, match="stop_at_lr: accepted with a ReduceLROnPlateau"):
+        Fitter(net, optimizer, None, device=torch.device("cpu"), stop_at_lr=1e-5)
