@@ -157,7 +157,7 @@ def save_predictions(path: Path, predictions: dict) -> None:
 
 
 def run_split(data, train, test, args, snrs, label, checkpoints=(), val=None, powers=None,
-              on_row=None, predictions=None):
+              on_row=None, predictions=None, done=None):
     """Rows of every method on one split; ``checkpoints``: the CNN's (several: an
     ensemble); ``val``: the validation ids of their run, on which ``--cnn-tune-snr``
     re-tunes the CNN's thresholds (``matched``: again at each scored SNR) and its
@@ -170,9 +170,29 @@ def run_split(data, train, test, args, snrs, label, checkpoints=(), val=None, po
     SNR, its scores and decisions on the test records (``predictions.npz``), the record
     ids once under ``"<label>/record"``. At each SNR the CNN's row carries McNemar's
     exact test (:func:`models.metrics.mcnemar_exact`) of its exact match per record
-    against the strongest other method's there (``"paired"``)."""
+    against the strongest other method's there (``"paired"``). ``done``: rows a stopped
+    run scored already, keyed (split, method, SNR) (``--resume``), kept as they are, their
+    decisions read from ``predictions``."""
     rows = []
     right = {}  # (method, snr) -> each test record exactly right
+    done = done or {}
+
+    def resumed(name, snr) -> bool:  # the row kept from the stopped run, if it scored it
+        names = [name, "cnn_adapted"] if name == "cnn" and adapt else [name]
+        if not all((label, n, float(snr)) in done for n in names):
+            return False
+        if not np.array_equal(predictions[f"{label}/record"], data["index"][test]):
+            raise ValueError(f"--resume: the {label} split's test records differ from the "
+                             "stopped run's")
+        for n in names:
+            row = done[label, n, float(snr)]
+            right[n, snr] = np.all(predictions[f"{label}/{n}/{snr:g}/kinds"]
+                                   == np.asarray(data["kinds"][test], bool), axis=1)
+            rows.append(row)
+            if on_row is not None:
+                on_row(row)
+        print(f"  {label:9s} {name:9s} SNR {snr:>5}: kept from the stopped run", flush=True)
+        return True
 
     def power(ids):
         return None if powers is None else powers[ids]
@@ -215,11 +235,14 @@ def run_split(data, train, test, args, snrs, label, checkpoints=(), val=None, po
         matched = name != "cnn" and args.baselines_fit == "matched"
         tuned_at = None
         tuning = None
+        todo = [snr for snr in snrs if not resumed(name, snr)]
+        if not todo:
+            continue
         if name in ("trees", "spectrum_trees") and args.trees_tune is not None:
             tuning = tune_trees(method, data, train, val, args.trees_tune, args, power, label)
         if not (name == "cnn" and checkpoints) and not matched:
             method.fit(fit_records, fit_labels)
-        for snr in snrs:
+        for snr in todo:
             if name == "cnn" and tune_on is not None:
                 wanted = snr if tune_matched else args.cnn_tune_snr
                 if wanted != tuned_at:
@@ -466,6 +489,10 @@ def main(argv=None) -> int:
                              "units (every unit tested once, over the folds)")
     parser.add_argument("--fold", type=int, default=0,
                         help="with --folds: the fold tested (0 <= fold < folds)")
+    parser.add_argument("--resume", action="store_true",
+                        help="go on with the run stopped midway in --out, given the same "
+                             "options: its rows are kept and only the others scored "
+                             "(benchmarks/support/resume.py)")
     parser.add_argument("--no-operating-split", action="store_true")
     parser.add_argument("--operating-split-only", action="store_true",
                         help="score the split by operating condition alone (its methods "
@@ -615,9 +642,22 @@ def main(argv=None) -> int:
               fluctuation_power(data["references"]) if args.noise_on == "reference" else
               vibration)
     out = Path(args.out)
+    done, predictions = {}, {}  # predictions: every method's decisions on the test records
+    if args.resume:
+        from benchmarks.support.resume import scored_so_far
+
+        try:
+            done, predictions = scored_so_far(out, args)
+        except ValueError as err:
+            print(f"diagnosis: error: {err}", file=sys.stderr)
+            return 2
+        print(f"resuming {out}: {len(done)} rows kept")
     out.mkdir(parents=True, exist_ok=True)
+    if not args.resume:
+        from benchmarks.support.resume import write_options
+
+        write_options(out, args)
     rows = []
-    predictions = {}  # every method's scores and decisions on the test records
     sources = {"operating": provenance([args.cnn_operating_checkpoint]
                                        if args.cnn_operating_checkpoint else []),
                "first": provenance([args.cnn_checkpoint, *args.cnn_ensemble_with]
@@ -625,7 +665,8 @@ def main(argv=None) -> int:
 
     def keep(row):  # the rows so far on disk: a run stopped midway keeps what it scored
         source = sources["operating" if row["split"] == "operating" else "first"]
-        row["provenance"] = source if row["method"] == "cnn" else {**source, "checkpoints": {}}
+        row.setdefault(  # a row kept by --resume keeps the provenance it was scored with
+            "provenance", source if row["method"] in CNN_ROWS else {**source, "checkpoints": {}})
         rows.append(row)
         (out / "results.json").write_text(json.dumps(rows, indent=1, default=str))
         save_predictions(out / "predictions.npz", predictions)
@@ -637,7 +678,7 @@ def main(argv=None) -> int:
         record_cnn = [args.cnn_checkpoint, *args.cnn_ensemble_with] if args.cnn_checkpoint \
             else []
         run_split(data, train, test, args, args.snr, args.split_by, record_cnn, split["val"],
-                  powers, on_row=keep, predictions=predictions)
+                  powers, on_row=keep, predictions=predictions, done=done)
     if not args.no_operating_split and (args.cnn_operating_checkpoint
                                         or not args.on_validation):
         if by_op is None:
@@ -647,7 +688,7 @@ def main(argv=None) -> int:
             operating_cnn = [args.cnn_operating_checkpoint] if args.cnn_operating_checkpoint \
                 else []
             run_split(data, train, test, args, args.snr, "operating", operating_cnn,
-                      by_op["val"], powers, on_row=keep, predictions=predictions)
+                      by_op["val"], powers, on_row=keep, predictions=predictions, done=done)
     text = table(rows)
     (out / "results.md").write_text(text + "\n")
     (out / "results.json").write_text(json.dumps(rows, indent=1, default=str))

@@ -1,0 +1,80 @@
+"""benchmarks/diagnosis.py --resume: a run stopped midway goes on to the rows an
+uninterrupted run gives, scoring only those it lacked; other options are refused."""
+
+import json
+
+import numpy as np
+import pytest
+
+from tests.conftest import load_benchmark
+from tests.test_train import schema2_dataset  # noqa: F401 - a fixture
+
+
+def _argv(data, out, *more):
+    return ["--data", str(data), "--out", str(out), "--split-by", "unit", "--methods",
+            "trees", "spectrum_trees", "--snr", "inf", "0", "--noise-on", "reference",
+            "--no-operating-split", *more]
+
+
+def test_a_stopped_run_resumes_to_the_rows_of_an_uninterrupted_one(
+        schema2_dataset, tmp_path, capsys, monkeypatch):  # noqa: F811
+    bench = load_benchmark("diagnosis")
+    whole = tmp_path / "whole"
+    assert bench.main(_argv(schema2_dataset, whole)) == 0
+    expected = json.loads((whole / "results.json").read_text())
+    assert [(r["method"], r["snr_db"]) for r in expected] == [
+        ("trees", float("inf")), ("trees", 0.0), ("spectrum_trees", float("inf")),
+        ("spectrum_trees", 0.0)]
+    # the same run, stopped after its third row
+    stopped = tmp_path / "stopped"
+    calls = []
+    save = bench.save_predictions
+
+    def stop_after_three(path, predictions):
+        save(path, predictions)
+        calls.append(path)
+        if len(calls) == 3:
+            raise KeyboardInterrupt
+    monkeypatch.setattr(bench, "save_predictions", stop_after_three)
+    with pytest.raises(KeyboardInterrupt):
+        bench.main(_argv(schema2_dataset, stopped))
+    monkeypatch.setattr(bench, "save_predictions", save)
+    assert len(json.loads((stopped / "results.json").read_text())) == 3
+    scored = []
+    evaluate = bench.evaluate
+
+    def counting(*args, **kwargs):
+        scored.append(1)
+        return evaluate(*args, **kwargs)
+    monkeypatch.setattr(bench, "evaluate", counting)
+    capsys.readouterr()
+    assert bench.main(_argv(schema2_dataset, stopped, "--resume")) == 0
+    assert len(scored) == 1  # only the row it lacked
+    assert "3 rows kept" in capsys.readouterr().out
+    resumed = json.loads((stopped / "results.json").read_text())
+    for a, b in zip(resumed, expected, strict=True):
+        a.pop("provenance"), b.pop("provenance")
+        a.pop("seconds_per_record"), b.pop("seconds_per_record")
+        a.get("tuning") and a["tuning"].pop("seconds", None)
+        assert a == b
+    with np.load(stopped / "predictions.npz") as one, np.load(whole / "predictions.npz") as two:
+        assert sorted(one) == sorted(two)
+        for key in one:
+            np.testing.assert_array_equal(one[key], two[key])
+
+
+def test_resume_refuses_another_runs_options_or_nothing_to_resume(
+        schema2_dataset, tmp_path, capsys, monkeypatch):  # noqa: F811
+    bench = load_benchmark("diagnosis")
+    out = tmp_path / "out"
+    assert bench.main(_argv(schema2_dataset, out, "--resume")) == 2
+    assert "holds no args.json" in capsys.readouterr().err
+    monkeypatch.setattr(bench, "run_split", lambda *args, **kwargs: None)
+    assert bench.main(_argv(schema2_dataset, out)) == 0  # its options, and no row
+    saved = json.loads((out / "args.json").read_text())
+    assert saved["snr"] == [float("inf"), 0.0] and "resume" not in saved
+    (out / "args.json").write_text(json.dumps({**saved, "snr": [1.0]}))
+    capsys.readouterr()
+    assert bench.main(_argv(schema2_dataset, out, "--resume")) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "--snr [1.0] there, [inf, 0.0] here" in err
