@@ -210,7 +210,8 @@ def run_split(data, train, test, args, snrs, label, checkpoints=(), val=None, po
         and not args.on_validation  # validation records no baseline is fitted on
 
     validation_scores = {}  # SNR -> the CNN's presence scores of the validation records
-    adapt = bool(checkpoints) and args.cnn_adapt_healthy and label == "operating" \
+    adapt = bool(checkpoints) and getattr(args, "cnn_adapt_healthy", False) \
+        and label == "operating" \
         and val is not None and len(val) > 0 and not args.on_validation
 
     def scores_of_validation(cnn, snr):
@@ -280,14 +281,15 @@ def run_split(data, train, test, args, snrs, label, checkpoints=(), val=None, po
                                          val, power(val))).scores,
                     data["kinds"][val], data["unit"][val] if "unit" in data else np.asarray(val),
                     args.seed)
-            if name == "cnn" and checkpoints and val is not None and len(val) \
-                    and not args.on_validation:
-                calibration = calibrated(scores_of_validation(method, snr), data, val,
-                                         test, diagnosis, snr, args, label)
-                if len(val) >= 2:  # the criterion, confirmed on validation alone
-                    units = data["unit"][val] if "unit" in data else np.asarray(val)
-                    check = threshold_check(scores_of_validation(method, snr),
-                                            data["kinds"][val], units, args.seed)
+            if name == "cnn" and checkpoints and val is not None and len(val) >= 2:
+                if not args.on_validation:
+                    calibration = calibrated(scores_of_validation(method, snr), data, val,
+                                             test, diagnosis, snr, args, label)
+                # the criterion, confirmed on validation alone: with --on-validation, the
+                # held-out exact match a recipe's choices are made on
+                units = data["unit"][val] if "unit" in data else np.asarray(val)
+                check = threshold_check(scores_of_validation(method, snr),
+                                        data["kinds"][val], units, args.seed)
             rows.append({"split": label, "method": name, "snr_db": snr,
                          "noise_on": args.noise_on,
                          "fit_snr_db": (None if name == "cnn" and checkpoints

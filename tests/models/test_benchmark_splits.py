@@ -300,15 +300,24 @@ def test_the_cnn_thresholds_are_tuned_at_each_scored_snr_when_matched(monkeypatc
         noise = tuned - clean
         return np.inf if not noise.any() else 10 * np.log10(np.sum(fluct ** 2)
                                                             / np.sum(noise ** 2))
-    expected = snrs if tune == "matched" else [tune]
+    # the validation records are read once at each SNR tuned at, and, scored on validation,
+    # at each row's SNR for its threshold check (thresholds fitted on halves by unit)
+    # (each SNR's reading once: kept for the thresholds and the check alike)
+    expected = snrs if tune == "matched" else [tune, *(s for s in snrs if s != tune)]
     assert len(spy.tuned_on) == len(expected)
     for tuned, snr in zip(spy.tuned_on, expected, strict=True):
         assert snr_of(tuned) == snr if np.isinf(snr) else abs(snr_of(tuned) - snr) < 0.5
-    for tuned, kinds in zip(spy.tuned_on, labels, strict=True):  # no test id among them
+    for tuned in spy.tuned_on:  # no test id among them
         read = [int(np.argmin(np.mean((data["signals"] - x) ** 2, axis=1))) for x in tuned]
         assert read == val.tolist() and not set(read) & set(test.tolist())
+    whole = [kinds for kinds in labels if len(kinds) == len(val)]  # the rows' thresholds
+    assert len(whole) == len(snrs if tune == "matched" else [tune])
+    for kinds in whole:
         np.testing.assert_array_equal(kinds, data["kinds"][val])
         assert not np.array_equal(kinds, data["kinds"][test])
+    for kinds in labels:  # the checks' halves: validation rows only
+        assert all(any(np.array_equal(k, v) for v in data["kinds"][val]) for k in kinds)
+    assert all(r["threshold_check"] is not None for r in rows)
     assert [r["thresholds_tuned_snr_db"] for r in rows] == (
         snrs if tune == "matched" else [tune] * 3)
     assert rows[0]["thresholds_tuned_on"] == (
