@@ -100,35 +100,10 @@ bench-diagnosis: env  ## the benchmark of record: 10,000 schema-2 records, CNN x
 # healthy gearbox's vibration, 5 folds of disjoint test units and the split by operating
 # condition, schema 2.0's CNN recipe against the baselines at their strongest, the encoder
 # axis on fold 0. It becomes bench-diagnosis once its run is published.
-S21 := outputs/benchmark_schema2_1
-S21_DATA := data/benchmark_schema2_1.h5
-S21_READING := --data $(S21_DATA) --measured --noise-on vibration --snr inf 10 0 -5 -10 -20 \
-	--threshold accuracy --cnn-whole --cnn-tune-snr matched --baselines-fit-on train \
-	--baselines-threshold-check --envelope-reference --coherence-orders dataset \
-	--trees-orders dataset --trees-slip 0.02 --trees-scalars --trees-tune 0
-S21_METHODS := --methods cnn coherence envelope trees spectrum_trees
-S21_FOLDS := 0 1 2 3 4
+LANES ?= 1
 
-bench-schema2-1: env  ## the schema-2.1 benchmark: 10,000 records of 3.2 s, 5 folds and the operating split
-	$(BIN)/python -m datasets.generate dataset=benchmark_schema2_1 $(QUIET) \
-		hydra.run.dir=$(S21)/generate
-	for k in $(S21_FOLDS); do \
-		$(BIN)/python train.py experiment=benchmark_schema2_1 data.split.fold=$$k \
-			$(QUIET_TRAIN) && \
-		$(BIN)/python benchmarks/diagnosis.py $(S21_READING) $(S21_METHODS) --split-by unit \
-			--fractions 0.7 0.1 0.2 --folds 5 --fold $$k --no-operating-split \
-			--cnn-checkpoint $(S21)/train_fold$$k/checkpoints/best.pt \
-			--out $(S21)/fold$$k || exit 1; \
-	done
-	$(BIN)/python train.py experiment=benchmark_schema2_1_operating $(QUIET_TRAIN)
-	$(BIN)/python benchmarks/diagnosis.py $(S21_READING) $(S21_METHODS) --operating-split-only \
-		--cnn-operating-checkpoint $(S21)/train_operating/checkpoints/best.pt \
-		--out $(S21)/operating
-	$(BIN)/python benchmarks/seed_spread.py --over folds --out $(S21)/folds \
-		$(foreach k,$(S21_FOLDS),$(S21)/fold$(k)/results.json) $(S21)/operating/results.json
-	$(BIN)/python benchmarks/encoder_axis.py --data $(S21_DATA) --folds 5 --fold 0 \
-		--fractions 0.7 0.1 0.2 --threshold accuracy --methods cnn trees \
-		--cnn-checkpoint $(S21)/train_fold0/checkpoints/best.pt --out $(S21)/encoder_axis
+bench-schema2-1: env  ## the schema-2.1 benchmark: 10,000 records of 3.2 s, 5 folds and the operating split (resumable; LANES=2 on 2 cores)
+	$(BIN)/python benchmarks/schema2_1_run.py --lanes $(LANES)
 
 archive-bench-schema1: env  ## archived: the schema-1 benchmark of record, 10,000 records (~3.5 h)
 	$(BIN)/python -m datasets.generate dataset=benchmark $(QUIET) \

@@ -2,6 +2,7 @@
 
 import importlib.util
 import os
+import sys
 from pathlib import Path
 
 import pytest
@@ -34,6 +35,7 @@ def load_script(folder: str, name: str):
     spec = importlib.util.spec_from_file_location(f"_{folder}_{name}",
                                                   ROOT / folder / f"{name}.py")
     module = importlib.util.module_from_spec(spec)
+    sys.modules[spec.name] = module  # as an import would (dataclasses look it up)
     spec.loader.exec_module(module)
     return module
 
