@@ -12,6 +12,9 @@ figure is the validation exact match at its checkpoint (the epoch ``trainer.moni
 chose, at ``data.eval_snr_db``), with that epoch and the epochs run; no test record is
 read for the curve (each run still writes its test metrics, as ``train.py`` does).
 
+A point trained already is read, one stopped midway resumed; ``--all-run RUN`` reads a
+finished run of the same overrides on the whole split as the last point.
+
 Writes into ``--out``: one run directory a point (``records_<n>``, ``units_<n>``,
 ``all``), ``learning_curve.json`` (every point) and ``learning_curve.png`` (exact match
 against training records and against training units, log axes in the records). Printed:
@@ -55,17 +58,39 @@ def checkpoint_point(run_dir: Path, monitor: str) -> dict:
             "epochs_run": len(rows), "monitor": monitor, "monitor_value": pick[monitor]}
 
 
-def run_point(overrides: list[str], name: str, part: list[str], out: Path) -> dict:
-    """Train one point of the curve into ``out / name``; its figures."""
+def run_point(overrides: list[str], name: str, part: list[str], out: Path,
+              run_dir: Path | None = None) -> dict:
+    """Train one point of the curve into ``out / name`` (or read ``run_dir``, a run of
+    it made already); its figures. A point trained before (its ``test_metrics.json``) is
+    read, not trained again; one stopped midway (its ``last.pt``) is resumed."""
     import train as trainer
 
-    run_dir = out / name
     cfg = compose_train([*overrides, *part])
-    summary = trainer.train(cfg, run_dir)
+    run_dir = out / name if run_dir is None else run_dir
+    done = run_dir / "test_metrics.json"
+    if done.is_file():
+        summary = json.loads(done.read_text())
+    else:
+        if (run_dir / "checkpoints" / "last.pt").is_file():
+            cfg = compose_train([*overrides, *part, f"trainer.resume={run_dir}"])
+        summary = trainer.train(cfg, run_dir)
     point = checkpoint_point(run_dir, str(cfg.trainer.monitor))
     return {"name": name, "n_train_records": summary["n_records"]["train"],
             "n_train_units": units_in(run_dir), **point,
             "train_seconds": summary["train_seconds"], "run_dir": str(run_dir)}
+
+
+def same_split(run_dir: Path, splits: dict) -> None:
+    """Refuse a finished run (``--all-run``) whose train, val or test records are not the
+    curve's."""
+    if not (run_dir / "test_metrics.json").is_file():
+        raise ValueError(f"--all-run {run_dir}: no test_metrics.json (accepted a finished "
+                         "train.py run)")
+    saved = json.loads((run_dir / "splits.json").read_text())
+    for name in ("train", "val", "test"):
+        if sorted(saved[name]) != sorted(int(i) for i in splits[name]):
+            raise ValueError(f"--all-run {run_dir}: its {name} records are not the curve's "
+                             "(accepted a run of the same overrides on the whole split)")
 
 
 def units_in(run_dir: Path) -> int:
@@ -114,6 +139,10 @@ def main(argv=None) -> int:
     parser.add_argument("--out", type=Path, required=True)
     parser.add_argument("--records", type=int, nargs="*", default=[1000, 2000, 4000, 7000])
     parser.add_argument("--units", type=int, nargs="*", default=[10, 20])
+    parser.add_argument("--all-run", type=Path, default=None,
+                        help="a train.py run of the same overrides on the whole split, read "
+                             "as the last point instead of training it again (its splits "
+                             "must be the curve's)")
     parser.add_argument("overrides", nargs="*", help="train.py overrides (key=value), "
                         "anywhere on the line")
     argv = list(sys.argv[1:] if argv is None else argv)
@@ -139,6 +168,8 @@ def main(argv=None) -> int:
             subsample_train(paths, train_ids, records=n, seed=int(cfg.data.split.seed))
         for n in args.units:
             subsample_train(paths, train_ids, units=n, seed=int(cfg.data.split.seed))
+        if args.all_run is not None:
+            same_split(args.all_run, data["splits"])
     except (ValueError, FileNotFoundError) as err:
         print(f"learning_curve: {err}", file=sys.stderr)
         return 2
@@ -150,7 +181,7 @@ def main(argv=None) -> int:
     for n in args.units:
         result["units"].append(run_point(args.overrides, f"units_{n}",
                                          [f"data.split.train_units={n}"], args.out))
-    result["all"] = run_point(args.overrides, "all", [], args.out)
+    result["all"] = run_point(args.overrides, "all", [], args.out, args.all_run)
     result["slope_per_doubling"] = slope_per_doubling(result["records"] + [result["all"]])
     (args.out / "learning_curve.json").write_text(json.dumps(result, indent=2))
     figure(result, args.out / "learning_curve.png")

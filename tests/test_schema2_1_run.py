@@ -1,10 +1,12 @@
-"""benchmarks/schema2_1_run.py: the schema-2.1 benchmark's steps, what is done skipped,
-what was stopped resumed, lanes that wait on what each step needs."""
+"""benchmarks/schema2_1_run.py and benchmarks/support/steps.py: the schema-2.1 benchmark's
+steps, what is done skipped, what was stopped resumed, lanes that wait on what each step
+needs."""
 
 import sys
 
 import pytest
 
+from benchmarks.support.steps import Step, run_steps
 from tests.conftest import load_benchmark
 
 
@@ -43,27 +45,26 @@ def test_the_plan_skips_what_is_done_and_resumes_what_was_stopped(tmp_path, caps
     assert "no step matches" in capsys.readouterr().err
 
 
-def _step(driver, tmp_path, name, after=(), fail=False):
+def _step(name, tmp_path, after=(), fail=False):
     done = tmp_path / f"{name}.done"
     code = "import sys; sys.exit(3)" if fail else f"open({str(done)!r}, 'w').write('x')"
-    return driver.Step(name, [sys.executable, "-c", code], done, tuple(after))
+    return Step(name, [sys.executable, "-c", code], done, tuple(after))
 
 
 def test_lanes_run_what_is_ready_and_stop_on_a_failure(tmp_path, capsys):
-    driver = load_benchmark("schema2_1_run")
-    a, b = _step(driver, tmp_path, "a"), _step(driver, tmp_path, "b")
-    c = _step(driver, tmp_path, "c", after=("a", "b"))
-    assert driver.run([c, a, b], lanes=2, root=tmp_path, poll_s=0.05) == 0
+    a, b = _step(tmp_path=tmp_path, name="a"), _step(tmp_path=tmp_path, name="b")
+    c = _step(tmp_path=tmp_path, name="c", after=("a", "b"))
+    assert run_steps([c, a, b], lanes=2, root=tmp_path, poll_s=0.05) == 0
     assert all(s.is_done() for s in (a, b, c))
     log = capsys.readouterr().out
     assert log.index("c started") > max(log.index("a done"), log.index("b done"))
     assert (tmp_path / "logs" / "c.log").is_file()
-    bad = _step(driver, tmp_path, "bad", fail=True)
-    later = _step(driver, tmp_path, "later", after=("bad",))
-    assert driver.run([bad, later], lanes=1, root=tmp_path, poll_s=0.05) == 1
+    bad = _step(tmp_path=tmp_path, name="bad", fail=True)
+    later = _step(tmp_path=tmp_path, name="later", after=("bad",))
+    assert run_steps([bad, later], lanes=1, root=tmp_path, poll_s=0.05) == 1
     assert "bad FAILED (exit 3)" in capsys.readouterr().out and not later.is_done()
     # a step whose prerequisite is not run here and not done: said, not waited on forever
-    alone = _step(driver, tmp_path, "alone", after=("bad",))
-    assert driver.run([alone], lanes=1, root=tmp_path, poll_s=0.05,
+    alone = _step(tmp_path=tmp_path, name="alone", after=("bad",))
+    assert run_steps([alone], lanes=1, root=tmp_path, poll_s=0.05,
                       waits_on={"bad": bad, "alone": alone}) == 1
     assert "alone waits on ['bad']" in capsys.readouterr().err

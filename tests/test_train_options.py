@@ -216,3 +216,32 @@ def test_a_plateau_schedule_trains_until_its_floor_has_had_its_patience(learnabl
     assert all(a >= b for a, b in zip(lrs, lrs[1:], strict=False))  # it only comes down
     assert summary["plateau_reached"] and summary["stopped_early"] and len(rows) < 40
     assert summary["epochs_run"] == len(rows)
+
+
+def test_the_learning_curve_reads_points_trained_already_and_a_finished_whole_run(
+        learnable, tmp_path, capsys, monkeypatch):
+    """A curve run again trains nothing; --all-run reads a finished run of the whole split
+    as the last point, and refuses one of another split."""
+    curve = load_benchmark("learning_curve")
+    common = [f"data.paths=[{learnable}]", "data.batch_size=16", "model=wdcnn_small",
+              "trainer.max_epochs=1", "trainer.patience=null", "trainer.progress=false",
+              "trainer.device=cpu"]
+    whole = tmp_path / "whole"
+    train.train(curve.compose_train(common), whole)
+    out = tmp_path / "curve"
+    assert curve.main(["--out", str(out), "--records", "20", "--units", "--all-run",
+                       str(whole), *common]) == 0
+    first = json.loads((out / "learning_curve.json").read_text())
+    assert first["all"]["run_dir"] == str(whole) and not (out / "all").exists()
+    trained = []
+    monkeypatch.setattr(train, "train", lambda *a, **k: trained.append(a))
+    assert curve.main(["--out", str(out), "--records", "20", "--units", "--all-run",
+                       str(whole), *common]) == 0
+    assert trained == [] and json.loads((out / "learning_curve.json").read_text()) == first
+    other = tmp_path / "other"
+    monkeypatch.undo()
+    train.train(curve.compose_train([*common, "data.split.seed=5"]), other)
+    capsys.readouterr()
+    assert curve.main(["--out", str(tmp_path / "x"), "--records", "20", "--units",
+                       "--all-run", str(other), *common]) == 2
+    assert "its train records are not the curve's" in capsys.readouterr().err
