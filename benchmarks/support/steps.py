@@ -26,7 +26,8 @@ class Step:
     name: str
     command: list[str]
     done: Path
-    after: tuple[str, ...] = ()
+    after: tuple[str | Path, ...] = ()
+    """The steps it waits on, by name, or files another run makes (a path: its existence)."""
     resume: list[str] = field(default_factory=list)
     """Arguments added when the step was stopped midway."""
     partial: Path | None = None
@@ -52,6 +53,9 @@ def run_steps(steps: list[Step], lanes: int, root: Path, poll_s: float = 5.0,
     if lanes > 1:  # one core each
         env.update(OMP_NUM_THREADS="1", MKL_NUM_THREADS="1", OPENBLAS_NUM_THREADS="1")
     by_name = waits_on or {s.name: s for s in steps}
+    def ready_for(a) -> bool:
+        return a.is_file() if isinstance(a, Path) else by_name[a].is_done()
+
     running: dict[str, tuple[subprocess.Popen, float]] = {}
     failed = []
     start = time.perf_counter()
@@ -76,11 +80,11 @@ def run_steps(steps: list[Step], lanes: int, root: Path, poll_s: float = 5.0,
                 return 1
             while not failed and len(running) < lanes:
                 ready = [s for s in todo if s.name not in running
-                         and all(by_name[a].is_done() for a in s.after)]
+                         and all(ready_for(a) for a in s.after)]
                 if not ready:
                     if not running:  # what they wait on is not run here and not done
                         print("stopped: " + ", ".join(
-                            f"{s.name} waits on {[a for a in s.after if not by_name[a].is_done()]}"
+                            f"{s.name} waits on {[str(a) for a in s.after if not ready_for(a)]}"
                             for s in todo), file=sys.stderr)
                         return 1
                     break

@@ -1,0 +1,105 @@
+"""The candidates for the network's recipe of record, trained and read on validation (issue 39).
+
+``python benchmarks/recipe_run.py [--lanes 2] [--dry-run] [--only PATTERN]``
+
+The rule is docs/TRAINING.md's "Choosing the recipe of record": each candidate is the
+schema-2.1 benchmark's reference recipe (``experiment=benchmark_schema2_1``, its fold-0
+run made by ``benchmarks/schema2_1_run.py``) with one change, trained on fold 0's
+training units and read on its validation units alone (``diagnosis.py --on-validation``);
+``recipe_choice.py`` sets them side by side. Beside them: the reference's second seed
+(the initialisation's gap, and the two-network ensemble), its joint decisions, the
+speed-invariant levels on the split by operating condition (read at its validation
+speed), and the learning curve. Steps, resumption and lanes as in
+``benchmarks/support/steps.py``.
+"""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+
+from benchmarks.schema2_1_run import BY_UNIT, CNN_READING, READING  # noqa: E402
+from benchmarks.support.steps import Step, main_of  # noqa: E402
+
+REFERENCE = Path("outputs/benchmark_schema2_1")
+"""Where benchmarks/schema2_1_run.py trains the reference recipe."""
+
+#: Each candidate: its name and its one change to the reference recipe on fold 0.
+CANDIDATES = {
+    "reference_seed1": ["seed=1", "data.split.seed=0"],
+    "paired": ["data.reference_channel=true"],
+    "plateau": ["optimizer.scheduler=plateau",
+                "+optimizer.plateau={factor:0.5,patience:3,min_lr:1.0e-5}",
+                "trainer.max_epochs=120", "trainer.patience=null"],
+    "val_snrs": ["data.val_snr_db=[null,10.0,0.0,-5.0,-10.0,-20.0]"],
+}
+#: The speed-invariant levels, on the split by operating condition.
+INVARIANT = ["data.scalars=[log_rms_re_reference,load_torque]"]
+
+
+def plan(root: Path, data: Path, python: str = sys.executable) -> list[Step]:
+    def train(name, experiment, out, changes):
+        return Step(name, [python, "train.py", f"experiment={experiment}", *changes,
+                           "trainer.progress=false", f"hydra.run.dir={out}"],
+                    out / "test_metrics.json", (), [f"trainer.resume={out}"],
+                    out / "checkpoints" / "last.pt")
+
+    def validate(name, out, after, *more):
+        return Step(name, [python, "benchmarks/diagnosis.py", "--data", str(data), *READING,
+                           *CNN_READING, "--methods", "cnn", "--on-validation", *more,
+                           "--out", str(out)],
+                    out / "results.md", after, ["--resume"], out / "args.json")
+
+    def first_split(checkpoint, *more):
+        return (*BY_UNIT, "--fold", "0", "--no-operating-split", "--cnn-checkpoint",
+                str(checkpoint), *more)
+
+    reference = REFERENCE / "train_fold0" / "checkpoints" / "best.pt"
+    trained = REFERENCE / "train_fold0" / "test_metrics.json"  # its run finished
+    operating = REFERENCE / "train_operating" / "test_metrics.json"
+    steps = [train(f"train_{name}", "benchmark_schema2_1", root / name,
+                   ["data.split.fold=0", *changes])
+             for name, changes in CANDIDATES.items()]
+    steps.append(train("train_operating_invariant", "benchmark_schema2_1_operating",
+                       root / "operating_invariant", INVARIANT))
+    val = root / "validation"
+    steps.append(validate("val_reference", val / "reference", (trained,),
+                          *first_split(reference)))
+    steps += [validate(f"val_{name}", val / name, (f"train_{name}",),
+                       *first_split(root / name / "checkpoints" / "best.pt"))
+              for name in CANDIDATES]
+    steps += [
+        validate("val_ensemble", val / "ensemble", ("train_reference_seed1", trained),
+                 *first_split(reference, "--cnn-ensemble-with",
+                              str(root / "reference_seed1" / "checkpoints" / "best.pt"))),
+        validate("val_joint", val / "joint", (trained,),
+                 *first_split(reference, "--cnn-joint")),
+        validate("val_operating", val / "operating", (operating,), "--operating-split-only",
+                 "--cnn-operating-checkpoint",
+                 str(REFERENCE / "train_operating" / "checkpoints" / "best.pt")),
+        validate("val_operating_invariant", val / "operating_invariant",
+                 ("train_operating_invariant",), "--operating-split-only",
+                 "--cnn-operating-checkpoint",
+                 str(root / "operating_invariant" / "checkpoints" / "best.pt"))]
+    names = ["reference", *CANDIDATES, "ensemble"]
+    steps += [
+        Step("choice", [python, "benchmarks/recipe_choice.py", "--out", str(root / "choice"),
+                        *(f"{n}={val / n / 'results.json'}" for n in names)],
+             root / "choice" / "recipe_choice.md", tuple(f"val_{n}" for n in names)),
+        Step("learning_curve", [python, "benchmarks/learning_curve.py", "--out",
+                                str(root / "learning_curve"), "--records", "1000", "2000",
+                                "4000", "--units", "10", "20", "--all-run",
+                                str(REFERENCE / "train_fold0"), "experiment=benchmark_schema2_1",
+                                "data.split.fold=0", "trainer.progress=false"],
+             root / "learning_curve" / "learning_curve.json", (trained,))]
+    return steps
+
+
+def main(argv=None) -> int:
+    return main_of(plan, __doc__, argv, root="outputs/v3", data="data/benchmark_schema2_1.h5")
+
+
+if __name__ == "__main__":
+    sys.exit(main())

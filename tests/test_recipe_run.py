@@ -1,0 +1,38 @@
+"""benchmarks/recipe_run.py: each candidate is the reference recipe with its one change,
+read on validation alone, after what it needs of the benchmark's own run."""
+
+import sys
+
+from benchmarks.support.steps import Step, run_steps
+from tests.conftest import load_benchmark
+
+
+def test_each_candidate_is_the_reference_with_one_change_read_on_validation(tmp_path):
+    plan = load_benchmark("recipe_run")
+    steps = {s.name: s for s in plan.plan(tmp_path / "v3", tmp_path / "d.h5")}
+    reference = ["train.py", "experiment=benchmark_schema2_1", "data.split.fold=0"]
+    for name, changes in plan.CANDIDATES.items():
+        command = steps[f"train_{name}"].command[1:]
+        assert command[:3] == reference and command[3:3 + len(changes)] == changes
+        assert command[3 + len(changes):] == ["trainer.progress=false",
+                                             f"hydra.run.dir={tmp_path / 'v3' / name}"]
+    scorings = [s for s in steps.values() if "benchmarks/diagnosis.py" in s.command]
+    assert len(scorings) == len(plan.CANDIDATES) + 5
+    for s in scorings:  # no test record is read for a choice
+        assert "--on-validation" in s.command and s.command.count("--methods") == 1
+    # the reference's own steps wait on the benchmark's run having finished it
+    assert steps["val_reference"].after == (
+        plan.REFERENCE / "train_fold0" / "test_metrics.json",)
+    assert steps["val_ensemble"].command[-3] == str(
+        tmp_path / "v3" / "reference_seed1" / "checkpoints" / "best.pt")
+    assert set(steps["choice"].after) == {f"val_{n}" for n in (
+        "reference", *plan.CANDIDATES, "ensemble")}
+
+
+def test_a_step_waits_on_a_file_another_run_makes(tmp_path):
+    made = tmp_path / "made.json"
+    done = tmp_path / "done"
+    step = Step("s", [sys.executable, "-c", f"open({str(done)!r}, 'w')"], done, (made,))
+    assert run_steps([step], lanes=1, root=tmp_path, poll_s=0.05) == 1  # not there: said
+    made.write_text("{}")
+    assert run_steps([step], lanes=1, root=tmp_path, poll_s=0.05) == 0 and done.is_file()
