@@ -240,7 +240,16 @@ def run_split(data, train, test, args, snrs, label, checkpoints=(), val=None, po
         if not todo:
             continue
         if name in ("trees", "spectrum_trees") and args.trees_tune is not None:
-            tuning = tune_trees(method, data, train, val, args.trees_tune, args, power, label)
+            kept = [done[label, name, float(s)].get("tuning") for s in snrs
+                    if (label, name, float(s)) in done]
+            if kept and kept[0]:  # chosen before the stop: the same choice, not made again
+                tuning = kept[0]
+                method.best_params_ = dict(tuning["chosen"])
+                for key, value in tuning["chosen"].items():
+                    setattr(method, key, value)
+            else:
+                tuning = tune_trees(method, data, train, val, args.trees_tune, args, power,
+                                    label)
         if not (name == "cnn" and checkpoints) and not matched:
             method.fit(fit_records, fit_labels)
         for snr in todo:

@@ -13,7 +13,8 @@ from tests.test_train import schema2_dataset  # noqa: F401 - a fixture
 def _argv(data, out, *more):
     return ["--data", str(data), "--out", str(out), "--split-by", "unit", "--methods",
             "trees", "spectrum_trees", "--snr", "inf", "0", "--noise-on", "reference",
-            "--no-operating-split", *more]
+            "--no-operating-split", "--fractions", "0.5", "0.25", "0.25",
+            "--baselines-fit-on", "train", "--trees-tune", "0", *more]
 
 
 def test_a_stopped_run_resumes_to_the_rows_of_an_uninterrupted_one(
@@ -40,8 +41,10 @@ def test_a_stopped_run_resumes_to_the_rows_of_an_uninterrupted_one(
         bench.main(_argv(schema2_dataset, stopped))
     monkeypatch.setattr(bench, "save_predictions", save)
     assert len(json.loads((stopped / "results.json").read_text())) == 3
-    scored = []
-    evaluate = bench.evaluate
+    scored, tuned = [], []
+    evaluate, tune_trees = bench.evaluate, bench.tune_trees
+    monkeypatch.setattr(bench, "tune_trees", lambda *a, **k: tuned.append(a[0]) or
+                        tune_trees(*a, **k))
 
     def counting(*args, **kwargs):
         scored.append(1)
@@ -50,6 +53,7 @@ def test_a_stopped_run_resumes_to_the_rows_of_an_uninterrupted_one(
     capsys.readouterr()
     assert bench.main(_argv(schema2_dataset, stopped, "--resume")) == 0
     assert len(scored) == 1  # only the row it lacked
+    assert tuned == []  # spectrum_trees' choice kept from its first row, not made again
     assert "3 rows kept" in capsys.readouterr().out
     resumed = json.loads((stopped / "results.json").read_text())
     for a, b in zip(resumed, expected, strict=True):
