@@ -206,7 +206,8 @@ def build_data(cfg) -> dict:
                   noise_cut_hz=cut,
                   measure=measured, contribution_label=label,
                   cache_measured=_flag(data, "cache_measured"),
-                  reference_channel=_reference_channel(data))
+                  reference_channel=_reference_channel(data),
+                  reference_runs=_reference_runs(data))
     seed = int(data.noise_seed)
     out = {"splits": splits, "paths": paths, "healthy_reference": reference}
     try:
@@ -350,6 +351,19 @@ def _reference_channel(data) -> bool:
         raise ConfigError("data.reference_channel = true pairs each input with its record's "
                           "own reference: accepted with data.healthy_reference=stored")
     return on
+
+
+def _reference_runs(data) -> int:
+    """``data.reference_runs`` checked (1 when absent): healthy runs a record's stored
+    reference averages."""
+    runs = data.get("reference_runs", 1)
+    if isinstance(runs, bool) or not isinstance(runs, int) or runs < 1:
+        raise ConfigError(f"data.reference_runs = {runs!r}: accepted an integer >= 1 (the "
+                          "healthy runs of a record's unit at its condition averaged)")
+    if runs > 1 and _healthy_reference(data) != "stored":
+        raise ConfigError(f"data.reference_runs = {runs} averages stored healthy runs: "
+                          "accepted with data.healthy_reference=stored")
+    return runs
 
 
 def _healthy_reference(data) -> str | None:
@@ -587,7 +601,8 @@ def _train(cfg, output_dir) -> dict:
                            "record_spectrum": _record_spectrum(cfg.data),
                            "healthy_reference": None if data["healthy_reference"] is None
                            else data["healthy_reference"].to_dict(),
-                           "reference_channel": _reference_channel(cfg.data)}}
+                           "reference_channel": _reference_channel(cfg.data),
+                           "reference_runs": _reference_runs(cfg.data)}}
     ckpt_dir = run_dir / "checkpoints"
     per_snr = tuple(f"{key}@{name}" for name in (data["val_snrs"] or {})
                     for key in ("val_loss", "val_exact_match", "val_macro_f1"))

@@ -219,8 +219,8 @@ def run_split(data, train, test, args, snrs, label, checkpoints=(), val=None, po
         other than the test's), read as scored: computed once at each SNR, for both the
         thresholds and the temperature."""
         if snr not in validation_scores:
-            records = noisy(Records.from_arrays(data, val), snr, args.seed + 2, val,
-                            power(val))
+            records = noisy(Records.from_arrays(data, val, runs=runs_of(cnn)), snr,
+                            args.seed + 2, val, power(val))
             validation_scores[snr] = cnn.record_outputs(records)[0]
         return validation_scores[snr]
 
@@ -266,8 +266,8 @@ def run_split(data, train, test, args, snrs, label, checkpoints=(), val=None, po
                 joint = decide_jointly(method, scores_of_validation(method, snr),
                                        data["kinds"][val], data["unit"][val] if "unit" in data
                                        else np.asarray(val), args)
-            records = noisy(Records.from_arrays(data, test), snr, args.seed + 1, test,
-                            power(test))
+            records = noisy(Records.from_arrays(data, test, runs=runs_of(method)), snr,
+                            args.seed + 1, test, power(test))
             start = time.perf_counter()
             diagnosis = method.predict(records)
             seconds = (time.perf_counter() - start) / max(len(test), 1)
@@ -346,6 +346,12 @@ def run_split(data, train, test, args, snrs, label, checkpoints=(), val=None, po
                          **mcnemar_exact(right[row["method"], row["snr_db"]],
                                          right[best["method"], row["snr_db"]])}
     return rows
+
+
+def runs_of(method) -> int:
+    """The healthy runs a method's records carry a record (a CNN's ``reference_runs``;
+    every other method reads one reference)."""
+    return int(getattr(method, "reference_runs", 1))
 
 
 #: The rows of the CNN: its own, and its label-free adaptation (--cnn-adapt-healthy).

@@ -34,6 +34,7 @@ CANDIDATES = {
                 "+optimizer.plateau={factor:0.5,patience:3,min_lr:1.0e-5}",
                 "trainer.max_epochs=120", "trainer.patience=null"],
     "val_snrs": ["data.val_snr_db=[null,10.0,0.0,-5.0,-10.0,-20.0]"],
+    "averaged": ["+data.reference_runs=3"],
 }
 #: The speed-invariant levels, on the split by operating condition.
 INVARIANT = ["data.scalars=[log_rms_re_reference,load_torque]"]

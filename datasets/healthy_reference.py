@@ -55,6 +55,69 @@ def _absolute_db(power, total: float, floor_db: float) -> np.ndarray:
     return 10.0 * np.log10(np.maximum(power, total * 10.0 ** (floor_db / 10.0)))
 
 
+def mean_absolute_log_spectrum(runs, nfft: int, bins: int, floor_db: float = -60.0
+                               ) -> np.ndarray:
+    """:func:`absolute_log_spectrum` of several healthy runs (k, n) averaged: their
+    periodograms' mean power, floored at ``floor_db`` below its total, in dB re 1
+    (rad/s)^2. One run gives :func:`absolute_log_spectrum` of it."""
+    runs = np.asarray(runs, np.float64)
+    if runs.ndim == 1:
+        return absolute_log_spectrum(runs, nfft, bins, floor_db)
+    powers, totals = zip(*(record_power(x, nfft, bins) for x in runs), strict=True)
+    return _absolute_db(np.mean(powers, axis=0), float(np.mean(totals)), floor_db)
+
+
+def reference_runs(units, conditions, k: int, rows=None, exclude=None) -> np.ndarray:
+    """Which records' healthy references make each record's averaged reference.
+
+    Parameters
+    ----------
+    units : array_like
+        (n,) each record's unit.
+    conditions : array_like
+        (n, c) each record's operating condition (speed [rpm], load [N m]).
+    k : int
+        Runs a record's reference averages (>= 1).
+    rows : array_like, optional
+        (m,) the positions whose runs are wanted; all when None.
+    exclude : array_like, optional
+        (m,) for each of ``rows`` a position none of its runs may be (a healthy run
+        read as a record must not be among its reference's runs); -1: none.
+
+    Returns
+    -------
+    ndarray
+        (m, k) positions: each row first (its own stored reference), then the next
+        records of its unit at its condition, in their order, cycling through the
+        group; a group with fewer than k records (after ``exclude``) repeats its runs.
+        A row that is itself excluded starts at the next one.
+    """
+    if isinstance(k, bool) or not isinstance(k, (int, np.integer)) or k < 1:
+        raise ValueError(f"reference_runs = {k!r}: accepted an integer >= 1 (the healthy "
+                         "runs a record's reference averages)")
+    units = np.asarray(units)
+    n = units.size
+    conditions = np.asarray(conditions, np.float64).reshape(n, -1)
+    rows = np.arange(n) if rows is None else np.asarray(rows, np.int64)
+    exclude = np.full(rows.size, -1) if exclude is None else np.asarray(exclude)
+    _, group = np.unique(np.column_stack([units.astype(np.float64), conditions]), axis=0,
+                         return_inverse=True)
+    group = group.ravel()
+    members = {}
+    out = np.empty((rows.size, int(k)), np.int64)
+    for m, (i, skip) in enumerate(zip(rows, exclude, strict=True)):
+        if group[i] not in members:
+            members[group[i]] = np.flatnonzero(group == group[i])
+        pool = members[group[i]]
+        pool = pool[pool != skip]
+        if not pool.size:
+            raise ValueError(f"record {int(i)}: no healthy run of its unit at its condition "
+                             "is left once its excluded one is taken out")
+        at = np.searchsorted(pool, i)  # itself first, or the next one after it
+        out[m] = pool[(at + np.arange(k)) % pool.size]
+    return out
+
+
 def stored_config(path):
     """The :class:`datasets.schema.GenerateConfig` a dataset file was made with."""
     import yaml
@@ -356,13 +419,15 @@ class StoredReference:
         """The record spectrum a network reads against its own reference, float32 (2, bins).
 
         ``x`` and ``reference``: the record and its healthy reference, both
-        prepared already (resampled when ``order_domain``). Row 0 is
+        prepared already (resampled when ``order_domain``); ``reference`` (k, n), k
+        healthy runs of the unit, gives the residual against their averaged spectrum
+        (:func:`mean_absolute_log_spectrum`). Row 0 is
         :func:`datasets.features.record_log_spectrum` of ``x``; row 1 its
         :func:`absolute_log_spectrum` minus the reference's, in units of
         :attr:`span_db`, clipped to [-1, 1], as :meth:`HealthyReference.rows`.
         """
         return _spectrum_rows(x, self.record_spectrum,
-                              absolute_log_spectrum(reference, **self.record_spectrum))
+                              mean_absolute_log_spectrum(reference, **self.record_spectrum))
 
     def check_matches(self, record_spectrum, order_domain: bool, samples_per_rev: int) -> None:
         """Raise ValueError unless the reference is made as these inputs are."""

@@ -121,6 +121,11 @@ class Preprocessor:
         reference's at the same place (:func:`datasets.features.normalize_pair`), so that
         the time and crop-spectrum branches read the reference too. Needs a
         StoredReference ``healthy_reference``.
+    reference_runs : int
+        With a StoredReference: the healthy runs of the record's unit at its condition
+        whose spectra the residual row averages (:meth:`record` is then given them,
+        (reference_runs, m), the record's own first); the reference channel and the
+        scalars read the first.
 
     Raises
     ------
@@ -140,6 +145,7 @@ class Preprocessor:
     record_spectrum: dict | None = None
     healthy_reference: HealthyReference | StoredReference | dict | None = None
     reference_channel: bool = False
+    reference_runs: int = 1
 
     def __post_init__(self) -> None:
         def put(name, value):
@@ -181,6 +187,15 @@ class Preprocessor:
                                     self.samples_per_rev)
             put("healthy_reference", reference)
         put("reference_channel", bool(self.reference_channel))
+        runs = self.reference_runs
+        if isinstance(runs, bool) or not isinstance(runs, (int, np.integer)) or runs < 1:
+            raise ValueError(f"reference_runs = {runs!r}: accepted an integer >= 1 (healthy "
+                             "runs averaged)")
+        put("reference_runs", int(runs))
+        if runs > 1 and not isinstance(self.healthy_reference, StoredReference):
+            raise ValueError(f"reference_runs = {runs} averages stored healthy runs: accepted "
+                             "with a StoredReference healthy_reference "
+                             "(data.healthy_reference=stored)")
         if self.reference_channel and not isinstance(self.healthy_reference, StoredReference):
             raise ValueError("reference_channel = True reads each record's own healthy "
                              "reference: accepted with a StoredReference healthy_reference "
@@ -241,7 +256,8 @@ class Preprocessor:
             noise, and with it the measured angle, changes by epoch.
         reference : array_like, optional
             The record's own healthy reference as measured [rad/s], (m,) at
-            ``fs``: needed with a StoredReference (and refused without one).
+            ``fs``: needed with a StoredReference (and refused without one); with
+            ``reference_runs`` k > 1, k healthy runs (k, m), its own first.
         """
         measured = np.asarray(measured, np.float64)
         if measured.ndim != 1:
@@ -250,15 +266,24 @@ class Preprocessor:
             raise ValueError("reference: accepted the record's own healthy reference exactly "
                              "when healthy_reference is a StoredReference"
                              f" (it is {type(self.healthy_reference).__name__})")
+        if reference is not None:
+            reference = np.asarray(reference, np.float64)
+            runs = self.reference_runs
+            if (reference.shape[:-1], reference.ndim) != (((runs,), 2) if runs > 1
+                                                          else ((), 1)):
+                raise ValueError(f"reference has shape {reference.shape}: accepted "
+                                 + (f"({runs}, m), reference_runs healthy runs"
+                                    if runs > 1 else "(m,), one healthy run"))
         if operating is None:
             self.check_conditions(None)  # raises where a setting needs the condition
         else:
             operating = tuple(float(v) for v in operating)
+        own = reference if reference is None or reference.ndim == 1 else reference[0]
         extras = {}
         if self.scalars:
             extras["scalars"] = record_scalars(
                 measured, self.scalars, None if operating is None else operating[1],
-                reference=reference).astype(np.float32)
+                reference=own).astype(np.float32)
         signal = angle_domain(measured, self.fs, self.samples_per_rev) \
             if self.order_domain else measured
         if n_samples is not None:
@@ -272,13 +297,16 @@ class Preprocessor:
                 extras["record_spectrum"] = self.healthy_reference.rows(signal, *operating)
             else:
                 extras["record_spectrum"] = record_log_spectrum(signal, **self.record_spectrum)
+        if ref is not None and ref.ndim == 2:
+            ref = ref[0]  # the channel: the record's own reference
         return Prepared(signal, extras, ref if self.reference_channel else None)
 
     def _prepared_reference(self, reference, n_samples: int) -> np.ndarray:
-        """A record's healthy reference in the record's domain, at the record's length."""
+        """A record's healthy reference (m,) in the record's domain, at the record's
+        length; or each of several runs (k, m)."""
         reference = np.asarray(reference, np.float64)
-        if reference.ndim != 1:
-            raise ValueError(f"reference has shape {reference.shape}: accepted one record (m,)")
+        if reference.ndim == 2:
+            return np.stack([self._prepared_reference(r, n_samples) for r in reference])
         if self.order_domain:
             reference = angle_domain(reference, self.fs, self.samples_per_rev)
         return to_length(reference, n_samples)

@@ -88,11 +88,13 @@ import torch
 import torch.utils.data
 
 from .features import add_noise, angle_samples, check_snr, vibration_power
+from .healthy_reference import reference_runs as healthy_runs_of
 from .measurement import FileEncoder
 from .preprocess import Preprocessor
 from .splits import RecordTable, open_file, read_table
 
 _NOISE_STREAM, _CROP_STREAM, _REFERENCE_NOISE_STREAM = 1, 2, 3
+_REFERENCE_RUN_STREAM = 10  # + m: the noise of a record's m-th further healthy run
 SNR_ON = ("record", "reference", "vibration")
 CONTRIBUTION_LABELS = ("energy", "coherence")
 """The contribution label served: each fault's energy share (schema 2's primary,
@@ -193,6 +195,12 @@ class IASDataset(torch.utils.data.Dataset):
         Each item's ``signal`` a pair (2, L): the record's window and its stored healthy
         reference's (:class:`datasets.preprocess.Preprocessor`); needs a stored
         ``healthy_reference``.
+    reference_runs : int
+        With a stored ``healthy_reference``: the record spectrum's residual row against
+        the averaged spectrum of this many healthy runs of the record's unit at its
+        condition, its own reference and those of the next records of that unit and
+        condition in the files (:func:`datasets.healthy_reference.reference_runs`), each
+        measured and given noise of the record's power from a stream of its own.
 
     Notes
     -----
@@ -227,7 +235,8 @@ class IASDataset(torch.utils.data.Dataset):
                  healthy_reference=None, return_dict: bool = True,
                  snr_on: str = "record", measure: bool = False,
                  contribution_label: str = "energy", cache_measured: bool = False,
-                 noise_cut_hz: float | None = None, reference_channel: bool = False):
+                 noise_cut_hz: float | None = None, reference_channel: bool = False,
+                 reference_runs: int = 1):
         snr_db = check_snr(snr_db)
         if contribution_label not in CONTRIBUTION_LABELS:
             raise ValueError(f"contribution_label = {contribution_label!r}: accepted one of "
@@ -259,12 +268,19 @@ class IASDataset(torch.utils.data.Dataset):
             fs=self.fs, order_domain=order_domain, samples_per_rev=samples_per_rev,
             length=length, crop=crop, window=window, hop=hop, normalize=normalize,
             scalars=scalars, record_spectrum=record_spectrum,
-            healthy_reference=healthy_reference, reference_channel=reference_channel)
+            healthy_reference=healthy_reference, reference_channel=reference_channel,
+            reference_runs=reference_runs)
         """What turns each noisy record into its items (shared with CNNDiagnoser)."""
         pre = self.preprocessor
         self.scalars, self.record_spectrum = pre.scalars, pre.record_spectrum
         self.healthy_reference = pre.healthy_reference
         self.records = self._check_records(records)
+        self._runs = None  # global id -> the records whose references it averages
+        if pre.reference_runs > 1:  # among every record of the files: a unit stays whole
+            t = self.table          # on one side of a split, and so do its healthy runs
+            runs = healthy_runs_of(t.unit_group, np.column_stack(
+                [t.input_speed_rpm, t.load_torque]), pre.reference_runs, rows=self.records)
+            self._runs = dict(zip(self.records.tolist(), runs, strict=True))
         if self.records.size:  # every condition the settings need is known, before work
             pre.check_conditions(np.column_stack([self.table.input_speed_rpm[self.records],
                                                   self.table.load_torque[self.records]]))
@@ -463,6 +479,9 @@ class IASDataset(torch.utils.data.Dataset):
             reference = self._encoded(record, self.read_reference(record),
                                       self.table.reference_encoder_seed)
         if self.snr_db is None:
+            if self._runs is not None:
+                reference = np.stack([reference] + [self._reference_run(j)
+                                                    for j in self._runs[int(record)][1:]])
             return clean, x, reference
         rng = self._rng(record, _NOISE_STREAM)
         snr = rng.uniform(*self.snr_db) if isinstance(self.snr_db, tuple) else self.snr_db
@@ -482,9 +501,20 @@ class IASDataset(torch.utils.data.Dataset):
                 power = self._vibration[int(record)] = float(vibration_power(
                     self.read_reference(record), self.fs, self.noise_cut_hz))
         if reference is not None:  # the same sensor: noise of the record's power
+            of_runs = np.mean((x - x.mean()) ** 2) if power is None else power
             reference = add_noise(reference, snr, self._rng(record, _REFERENCE_NOISE_STREAM),
-                                  np.mean((x - x.mean()) ** 2) if power is None else power)
+                                  of_runs)
+            if self._runs is not None:
+                reference = np.stack([reference] + [
+                    add_noise(self._reference_run(j), snr,
+                              self._rng(record, _REFERENCE_RUN_STREAM + m), of_runs)
+                    for m, j in enumerate(self._runs[int(record)][1:], start=1)])
         return clean, add_noise(x, snr, rng, power), reference
+
+    def _reference_run(self, record: int) -> np.ndarray:
+        """Another record's healthy reference as measured (one of a record's runs)."""
+        return self._encoded(int(record), self.read_reference(int(record)),
+                             self.table.reference_encoder_seed)
 
     def signal(self, index: int) -> np.ndarray:
         """The signal of item ``index`` as a float64 array (L,), or (2, L) with

@@ -33,7 +33,10 @@ class Records:
     references : ndarray or None
         (n, n_samples) healthy reference IAS [rad/s] of each record (its unit, its
         condition), where known: schema-2 files store one per record
-        (``datasets.store.load_arrays(path, rows, references=True)``).
+        (``datasets.store.load_arrays(path, rows, references=True)``). Or (n, k,
+        n_samples): k healthy runs of each record's unit at its condition, its own
+        reference first (:meth:`from_arrays` with ``runs``), for a network that
+        averages them (``data.reference_runs``); every other reader takes 2-D.
     units : ndarray or None
         (n,) integer id of the gearbox unit each record was made on, where known
         (schema 2's ``unit`` column): a diagnoser that holds records out of its own
@@ -65,9 +68,12 @@ class Records:
             object.__setattr__(self, "operating", op)
         if self.references is not None:
             ref = np.asarray(self.references, dtype=float)
-            if ref.shape != signals.shape:
+            if ref.shape != signals.shape and not (
+                    ref.ndim == 3 and ref.shape[0] == signals.shape[0]
+                    and ref.shape[2] == signals.shape[1] and ref.shape[1] >= 1):
                 raise ValueError(f"references has shape {ref.shape}: accepted {signals.shape} "
-                                 "like signals, one healthy reference per record")
+                                 "like signals, one healthy reference per record, or "
+                                 f"({signals.shape[0]}, k, {signals.shape[1]}), k runs each")
             if not np.all(np.isfinite(ref)):
                 raise ValueError("references holds non-finite values")
             object.__setattr__(self, "references", ref)
@@ -95,15 +101,24 @@ class Records:
                        of(self.units))
 
     @classmethod
-    def from_arrays(cls, arrays: dict, rows=None) -> Records:
+    def from_arrays(cls, arrays: dict, rows=None, runs: int | None = None) -> Records:
         """From :func:`datasets.store.load_arrays` output (optionally a subset of rows);
         the references and units too where the arrays hold them (``references=True``;
-        a schema-2 file's ``unit``)."""
+        a schema-2 file's ``unit``). ``runs`` k > 1: each record's references are k
+        healthy runs of its unit at its condition among the arrays' records, its own
+        first (:func:`datasets.healthy_reference.reference_runs`)."""
         sel = slice(None) if rows is None else np.asarray(rows)
         references, units = arrays.get("references"), arrays.get("unit")
+        if runs is not None and runs > 1 and references is not None:
+            from datasets.healthy_reference import reference_runs
+
+            positions = np.arange(len(arrays["signals"]))[sel]
+            references = references[reference_runs(arrays["unit"], arrays["operating"], runs,
+                                                   rows=positions)]
+        elif references is not None:
+            references = references[sel]
         return cls(signals=arrays["signals"][sel], fs=arrays["fs"],
-                   operating=arrays["operating"][sel],
-                   references=None if references is None else references[sel],
+                   operating=arrays["operating"][sel], references=references,
                    units=None if units is None else np.asarray(units)[sel])
 
 

@@ -191,6 +191,45 @@ def test_a_run_whose_inputs_pair_each_window_with_its_reference_s(schema2_datase
                                        "data.reference_channel=true"))
 
 
+def test_a_run_whose_reference_averages_several_healthy_runs(schema2_dataset, tmp_path):
+    """data.reference_runs: each item's residual row against the averaged spectrum of its
+    unit's healthy runs at its condition; the checkpoint carries the count, a diagnoser from
+    it scores the test split as train.py did given Records of as many runs, and refuses
+    Records of one; refused, naming both settings, without a stored reference."""
+    from datasets.healthy_reference import reference_runs
+
+    reading = ("data.split.by=unit", "model=wdcnn_small", "data.length=512",
+               "+data.record_spectrum={nfft:2048,bins:128}", "data.healthy_reference=stored",
+               "+data.reference_runs=2", "trainer.max_epochs=1", "trainer.patience=null")
+    cfg = compose_train(schema2_dataset, *reading)
+    data = train.build_data(cfg)
+    ds = data["test"]
+    record = int(ds.records[0])
+    table = ds.table
+    expected = reference_runs(table.unit_group, np.column_stack(
+        [table.input_speed_rpm, table.load_torque]), 2, rows=[record])[0]
+    np.testing.assert_array_equal(ds._runs[record], expected)
+    _, measured, runs = ds._measured(record)
+    assert runs.shape == (2, measured.size)
+    np.testing.assert_array_equal(runs[1], ds.read_reference(int(expected[1])))  # clean
+    train.train(cfg, tmp_path)
+    best = tmp_path / "checkpoints" / "best.pt"
+    assert load_checkpoint(best)["meta"]["preprocess"]["reference_runs"] == 2
+    diag = CNNDiagnoser.from_checkpoint(best, device="cpu")
+    saved = np.load(tmp_path / "test_predictions.npz")
+    arrays = load_arrays(schema2_dataset, references=True)
+    records = Records.from_arrays(arrays, saved["record"], runs=2)
+    assert records.references.shape[1] == 2
+    np.testing.assert_allclose(diag.record_outputs(records)[0], saved["scores"], rtol=1e-4,
+                               atol=1e-6)
+    with pytest.raises(ValueError, match="this network averages 2 healthy run"):
+        diag.record_outputs(Records.from_arrays(arrays, saved["record"]))
+    with pytest.raises(train.ConfigError, match="data.reference_runs = 2 averages stored "
+                       "healthy runs: accepted with data.healthy_reference=stored"):
+        train.build_data(compose_train(schema2_dataset, "data.split.by=unit",
+                                       "+data.reference_runs=2"))
+
+
 def test_a_plateau_schedule_trains_until_its_floor_has_had_its_patience(learnable, tmp_path):
     """optimizer.scheduler=plateau: the LR comes down on each plateau of the monitor and
     the run stops at the floor (a plateau criterion, not a fixed number of epochs); its

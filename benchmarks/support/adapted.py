@@ -20,14 +20,22 @@ from models.learned.adaptation import HealthyShift, healthy_pairs
 NOISE_STREAM = 5
 
 
-def healthy_runs(data: dict, rows, seed: int) -> tuple[Records, np.ndarray]:
+def healthy_runs(data: dict, rows, seed: int, runs_per_record: int = 1
+                 ) -> tuple[Records, np.ndarray]:
     """The healthy runs among ``rows`` (positions into ``data``): each record's stored
-    reference read against another record's of its unit and condition. Returns the
-    records and, per run, the position whose reference it is."""
+    reference read against another record's of its unit and condition (or, for a network
+    that averages ``runs_per_record`` runs, against that many of the group's others).
+    Returns the records and, per run, the position whose reference it is."""
     runs, partners = healthy_pairs(np.asarray(rows), data["unit"][rows], data["operating"][rows],
                                    seed)
+    references = data["references"][partners]
+    if runs_per_record > 1:  # the partner's runs, never the run itself
+        from datasets.healthy_reference import reference_runs
+
+        references = data["references"][reference_runs(
+            data["unit"], data["operating"], runs_per_record, rows=partners, exclude=runs)]
     return Records(signals=data["references"][runs], fs=data["fs"],
-                   operating=data["operating"][runs], references=data["references"][partners],
+                   operating=data["operating"][runs], references=references,
                    units=np.asarray(data["unit"])[runs]), runs
 
 
@@ -42,7 +50,7 @@ def healthy_shift(cnn, data: dict, val, test, snr: float, seed: int, power) -> t
     """
     scores, counts = [], []
     for rows in (val, test):
-        records, runs = healthy_runs(data, rows, seed)
+        records, runs = healthy_runs(data, rows, seed, int(getattr(cnn, "reference_runs", 1)))
         if len(runs) < 2:
             raise ValueError(f"--cnn-adapt-healthy: {len(runs)} healthy runs among "
                              f"{len(rows)} records (pairs of one unit at one condition); "

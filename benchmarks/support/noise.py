@@ -33,7 +33,8 @@ def noisy(records: Records, snr_db: float, seed: int, ids, powers=None) -> Recor
     (:class:`datasets.noise_floor.NoiseFloor`, or the references'); None: each record's
     own fluctuation power. A record's healthy reference, where the records carry one,
     gets noise of the same power from a stream of its own: it is measured by the same
-    sensor.
+    sensor; with k runs a record (3-D references), the first gets that stream and each
+    other run one of its own.
     """
     if math.isinf(snr_db):
         return records
@@ -41,7 +42,12 @@ def noisy(records: Records, snr_db: float, seed: int, ids, powers=None) -> Recor
     signals = np.stack([add_noise(x, snr_db, np.random.default_rng([seed, int(i)]), power)
                         for x, i, power in zip(records.signals, ids, powers, strict=True)])
     references = None
-    if records.references is not None:
+    if records.references is not None and records.references.ndim == 3:  # k runs each
+        references = np.stack([np.stack([
+            add_noise(x, snr_db, np.random.default_rng([seed, int(i), 1, *([m] if m else [])]),
+                      power) for m, x in enumerate(runs)])
+            for runs, i, power in zip(records.references, ids, powers, strict=True)])
+    elif records.references is not None:
         references = np.stack([
             add_noise(x, snr_db, np.random.default_rng([seed, int(i), 1]), power)
             for x, i, power in zip(records.references, ids, powers, strict=True)])

@@ -55,5 +55,8 @@ healthy_reference: false     # true or simulated (needs record_spectrum): beside
 reference_channel: false     # true (with healthy_reference: stored): each input a pair, the
                              # record's window and its reference's at the same place, so that
                              # the time and crop-spectrum branches read the reference too
+# +data.reference_runs=K (with healthy_reference: stored; 1 when absent): the residual row
+# against the averaged spectrum of K healthy runs of the record's unit at its condition
+# (its own reference and those of the next records of that unit and condition)
 batch_size: 32
 num_workers: 0               # DataLoader workers (IASDataset is fork/spawn-safe)

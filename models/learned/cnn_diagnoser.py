@@ -130,6 +130,10 @@ class CNNDiagnoser:
         With a StoredReference: each input a pair, the record's window and its
         reference's at the same place, so that the time and crop-spectrum branches read
         the reference too (the network's ``in_channels`` 2).
+    reference_runs : int
+        With a StoredReference: the residual row against the averaged spectrum of this
+        many healthy runs of the record's unit at its condition (Records with (n, k,
+        n_samples) references).
     net : dict, optional
         Keyword arguments of :class:`models.learned.cnn1d.WDCNN` (``n_scalars`` and
         ``record_spectrum_bins`` follow ``scalars`` and ``record_spectrum``).
@@ -165,7 +169,7 @@ class CNNDiagnoser:
                  order_domain: bool = False, samples_per_rev: int = 1024,
                  scalars=(), record_spectrum: dict | None = None,
                  healthy_reference=None, reference_channel: bool = False,
-                 net: dict | None = None, epochs: int = 30,
+                 reference_runs: int = 1, net: dict | None = None, epochs: int = 30,
                  batch_size: int = 32,
                  lr: float = 1e-3, weight_decay: float = 1e-4,
                  contribution_weight: float = 1.0, val_fraction: float = 0.2,
@@ -182,6 +186,7 @@ class CNNDiagnoser:
         self.record_spectrum = record_spectrum
         self.healthy_reference = healthy_reference
         self.reference_channel = reference_channel
+        self.reference_runs = reference_runs
         self.net = net
         self.epochs = epochs
         self.batch_size = batch_size
@@ -217,7 +222,8 @@ class CNNDiagnoser:
                     "normalize": self.normalize, "scalars": self.scalars,
                     "record_spectrum": self.record_spectrum,
                     "healthy_reference": self.healthy_reference,
-                    "reference_channel": self.reference_channel, **changes}
+                    "reference_channel": self.reference_channel,
+                    "reference_runs": self.reference_runs, **changes}
         return Preprocessor(**settings)
 
     def prepare(self, records: Records) -> list[Prepared]:
@@ -229,6 +235,13 @@ class CNNDiagnoser:
             raise ValueError("this network reads each record against its own healthy "
                              "reference: accepted Records(..., references=...), the records' "
                              "healthy runs at their conditions")
+        if pre.stored_reference and (records.references.ndim == 3) != (pre.reference_runs > 1):
+            raise ValueError(
+                f"this network averages {pre.reference_runs} healthy run(s) a record: "
+                f"accepted Records whose references have shape "
+                + (f"(n, {pre.reference_runs}, n_samples) (Records.from_arrays(arrays, rows, "
+                   f"runs={pre.reference_runs}))" if pre.reference_runs > 1
+                   else "(n, n_samples)") + f", not {records.references.shape}")
         operating = records.operating if records.operating is not None \
             else [None] * len(records)
         references = records.references if pre.stored_reference else [None] * len(records)
@@ -482,7 +495,8 @@ class CNNDiagnoser:
                                "record_spectrum": check_record_spectrum(self.record_spectrum),
                                "healthy_reference": None if reference is None
                                else reference.to_dict(),
-                               "reference_channel": bool(self.reference_channel)}}
+                               "reference_channel": bool(self.reference_channel),
+                               "reference_runs": int(self.reference_runs)}}
 
     def save(self, path) -> Path:
         """Save the fitted network with what predicting needs (a checkpoint file)."""

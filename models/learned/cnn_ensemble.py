@@ -42,6 +42,12 @@ class CNNEnsemble:
                                        for m in self.members):
             raise ValueError(f"members = {members!r}: accepted one or more fitted "
                              "CNNDiagnoser")
+        runs = {int(m.reference_runs) for m in self.members}
+        if len(runs) > 1:
+            raise ValueError(f"members average {sorted(runs)} healthy runs a record: "
+                             "accepted members that read records alike (one reference_runs)")
+        self.reference_runs = runs.pop()
+        """The healthy runs a record's reference averages, as each member reads it."""
         self.thresholds_ = np.mean([m.thresholds_ for m in self.members], axis=0)
 
     def record_outputs(self, records: Records) -> tuple[np.ndarray, np.ndarray]:
