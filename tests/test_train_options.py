@@ -257,6 +257,7 @@ def test_a_plateau_schedule_trains_until_its_floor_has_had_its_patience(learnabl
     assert summary["epochs_run"] == len(rows)
 
 
+@pytest.mark.slow  # three trainings (about 30 s)
 def test_the_learning_curve_reads_points_trained_already_and_a_finished_whole_run(
         learnable, tmp_path, capsys, monkeypatch):
     """A curve run again trains nothing; --all-run reads a finished run of the whole split

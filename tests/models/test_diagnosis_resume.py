@@ -17,6 +17,7 @@ def _argv(data, out, *more):
             "--baselines-fit-on", "train", "--trees-tune", "0", *more]
 
 
+@pytest.mark.slow  # two runs of the trees, tuned (about 70 s)
 def test_a_stopped_run_resumes_to_the_rows_of_an_uninterrupted_one(
         schema2_dataset, tmp_path, capsys, monkeypatch):  # noqa: F811
     bench = load_benchmark("diagnosis")
