@@ -35,6 +35,10 @@ CANDIDATES = {
                 "trainer.max_epochs=120", "trainer.patience=null"],
     "val_snrs": ["data.val_snr_db=[null,10.0,0.0,-5.0,-10.0,-20.0]"],
     "averaged": ["+data.reference_runs=3"],
+    # added after the reference's own validation curve (fold 0): its validation loss is
+    # lowest at epoch 8 of 20 and rises while the training loss keeps falling
+    "dropout": ["model.net.dropout=0.5"],
+    "weight_decay": ["optimizer.weight_decay=0.05"],
 }
 #: The speed-invariant levels, on the split by operating condition.
 INVARIANT = ["data.scalars=[log_rms_re_reference,load_torque]"]
