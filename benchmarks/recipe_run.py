@@ -10,7 +10,8 @@ training units and read on its validation units alone (``diagnosis.py --on-valid
 (the initialisation's gap, and the two-network ensemble), its joint decisions, the
 speed-invariant levels on the split by operating condition (read at its validation
 speed), and the learning curve. Steps, resumption and lanes as in
-``benchmarks/support/steps.py``.
+``benchmarks/support/steps.py``; ``--with-benchmark`` runs the benchmark's own steps on the
+same lanes (one machine, one queue).
 """
 
 from __future__ import annotations
@@ -44,7 +45,25 @@ CANDIDATES = {
 INVARIANT = ["data.scalars=[log_rms_re_reference,load_torque]"]
 
 
-def plan(root: Path, data: Path, python: str = sys.executable) -> list[Step]:
+def plan(root: Path, data: Path, python: str = sys.executable,
+         with_benchmark: bool = False) -> list[Step]:
+    """The candidates' steps; ``with_benchmark``: the schema-2.1 benchmark's too, on the
+    same lanes: its fold-0 training and scoring first (the candidates' reference), then the
+    candidates, its other trainings and CNN scorings, and last the baselines' long
+    scorings, what joins them and the encoder axis."""
+    steps = candidate_steps(root, data, python)
+    if not with_benchmark:
+        return steps
+    from benchmarks.schema2_1_run import plan as benchmark_plan
+
+    benchmark = benchmark_plan(REFERENCE, data, python)
+    first = [s for s in benchmark if s.name in ("generate", "train_fold0", "cnn_fold0")]
+    late = [s for s in benchmark
+            if s.name.startswith(("baselines_", "merge_", "spread", "encoder_axis"))]
+    return first + steps + [s for s in benchmark if s not in first + late] + late
+
+
+def candidate_steps(root: Path, data: Path, python: str = sys.executable) -> list[Step]:
     def train(name, experiment, out, changes):
         return Step(name, [python, "train.py", f"experiment={experiment}", *changes,
                            "trainer.progress=false", f"hydra.run.dir={out}"],
@@ -103,7 +122,10 @@ def plan(root: Path, data: Path, python: str = sys.executable) -> list[Step]:
 
 
 def main(argv=None) -> int:
-    return main_of(plan, __doc__, argv, root="outputs/v3", data="data/benchmark_schema2_1.h5")
+    return main_of(plan, __doc__, argv, root="outputs/v3", data="data/benchmark_schema2_1.h5",
+                   flags={"with_benchmark": "run the schema-2.1 benchmark's steps too, on "
+                          "the same lanes: trainings and CNN scorings first, the baselines' "
+                          "scorings last"})
 
 
 if __name__ == "__main__":

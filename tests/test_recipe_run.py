@@ -36,3 +36,15 @@ def test_a_step_waits_on_a_file_another_run_makes(tmp_path):
     assert run_steps([step], lanes=1, root=tmp_path, poll_s=0.05) == 1  # not there: said
     made.write_text("{}")
     assert run_steps([step], lanes=1, root=tmp_path, poll_s=0.05) == 0 and done.is_file()
+
+
+def test_with_the_benchmark_the_candidates_come_before_its_long_scorings(tmp_path):
+    plan = load_benchmark("recipe_run")
+    names = [s.name for s in plan.plan(tmp_path / "v3", tmp_path / "d.h5",
+                                       with_benchmark=True)]
+    alone = [s.name for s in plan.plan(tmp_path / "v3", tmp_path / "d.h5")]
+    assert names[:3] == ["generate", "train_fold0", "cnn_fold0"]
+    assert names[3:3 + len(alone)] == alone
+    first_baselines = names.index("baselines_fold0")
+    assert all(not n.startswith(("train_", "cnn_", "val_")) for n in names[first_baselines:])
+    assert names[-1] == "encoder_axis" and len(set(names)) == len(names) == len(alone) + 27

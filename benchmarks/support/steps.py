@@ -106,9 +106,13 @@ def run_steps(steps: list[Step], lanes: int, root: Path, poll_s: float = 5.0,
         return 130
 
 
-def main_of(plan, doc: str, argv=None, root: str = "outputs", data: str | None = None) -> int:
-    """The command line of a plan: ``plan(root, data)`` gives its steps."""
+def main_of(plan, doc: str, argv=None, root: str = "outputs", data: str | None = None,
+            flags: dict | None = None) -> int:
+    """The command line of a plan: ``plan(root, data, **flags)`` gives its steps;
+    ``flags``: the plan's own switches, ``{name: help}`` (``--name-with-dashes``)."""
     parser = argparse.ArgumentParser(description=doc.splitlines()[0])
+    for name, text in (flags or {}).items():
+        parser.add_argument(f"--{name.replace('_', '-')}", action="store_true", help=text)
     parser.add_argument("--root", default=root, help="the run's directory")
     if data is not None:
         parser.add_argument("--data", default=data)
@@ -123,7 +127,9 @@ def main_of(plan, doc: str, argv=None, root: str = "outputs", data: str | None =
     if args.lanes < 1:
         parser.error(f"--lanes {args.lanes}: accepted an integer >= 1")
     root_dir = Path(args.root)
-    steps = plan(root_dir, Path(args.data)) if data is not None else plan(root_dir)
+    switches = {name: getattr(args, name) for name in (flags or {})}
+    steps = plan(root_dir, Path(args.data), **switches) if data is not None \
+        else plan(root_dir, **switches)
     every = {s.name: s for s in steps}
     if args.only:
         steps = [s for s in steps if any(fnmatch.fnmatch(s.name, p) for p in args.only)]
