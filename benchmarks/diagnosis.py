@@ -553,10 +553,11 @@ def main(argv=None) -> int:
                                    or args.no_operating_split):
         parser.error("--cnn-adapt-healthy: accepted with --cnn-operating-checkpoint and the "
                      "operating split, without --on-validation")
-    if args.cnn_joint and (args.on_validation or not checkpoints):
+    if args.cnn_joint and not checkpoints:
+        # with --on-validation its rows score the records it is fitted on: the figure to
+        # read there is the row's joint_check, fitted and scored on halves by unit
         parser.error("--cnn-joint: accepted with --cnn-checkpoint or "
-                     "--cnn-operating-checkpoint, and without --on-validation (it is fitted "
-                     "on the validation split, which must not then score it)")
+                     "--cnn-operating-checkpoint")
     if baseline_argument_error(args):
         parser.error(baseline_argument_error(args))
     if (args.trees_tune is not None or args.baselines_threshold_check) \

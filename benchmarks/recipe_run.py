@@ -21,7 +21,7 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from benchmarks.schema2_1_run import BY_UNIT, CNN_READING, READING  # noqa: E402
+from benchmarks.schema2_1_run import BY_UNIT, READING  # noqa: E402
 from benchmarks.support.steps import Step, main_of  # noqa: E402
 
 REFERENCE = Path("outputs/benchmark_schema2_1")
@@ -71,8 +71,11 @@ def candidate_steps(root: Path, data: Path, python: str = sys.executable) -> lis
                     out / "checkpoints" / "last.pt")
 
     def validate(name, out, after, *more):
+        # each whole record, as the benchmark reads it; the thresholds of the figure are
+        # the threshold check's, fitted on half the validation units (not --cnn-tune-snr,
+        # which would tune on the records scored)
         return Step(name, [python, "benchmarks/diagnosis.py", "--data", str(data), *READING,
-                           *CNN_READING, "--methods", "cnn", "--on-validation", *more,
+                           "--cnn-whole", "--methods", "cnn", "--on-validation", *more,
                            "--out", str(out)],
                     out / "results.md", after, ["--resume"], out / "args.json")
 
