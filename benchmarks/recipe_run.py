@@ -114,14 +114,17 @@ def candidate_steps(root: Path, data: Path, python: str = sys.executable) -> lis
     steps += [
         Step("choice", [python, "benchmarks/recipe_choice.py", "--out", str(root / "choice"),
                         *(f"{n}={val / n / 'results.json'}" for n in names)],
-             root / "choice" / "recipe_choice.md", tuple(f"val_{n}" for n in names)),
-        Step("learning_curve", [python, "benchmarks/learning_curve.py", "--out",
-                                str(root / "learning_curve"), "--records", "1000", "2000",
-                                "4000", "--units", "10", "20", "--all-run",
-                                str(REFERENCE / "train_fold0"), "experiment=benchmark_schema2_1",
-                                "data.split.fold=0", "trainer.progress=false"],
-             root / "learning_curve" / "learning_curve.json", (trained,))]
-    return steps
+             root / "choice" / "recipe_choice.md", tuple(f"val_{n}" for n in names))]
+    # the learning curve second (after the second seed): whether more records would help
+    # decides whether more are generated, which takes hours of its own
+    curve = Step("learning_curve", [python, "benchmarks/learning_curve.py", "--out",
+                                    str(root / "learning_curve"), "--records", "1000", "2000",
+                                    "4000", "--units", "10", "20", "--all-run",
+                                    str(REFERENCE / "train_fold0"),
+                                    "experiment=benchmark_schema2_1", "data.split.fold=0",
+                                    "trainer.progress=false"],
+                 root / "learning_curve" / "learning_curve.json", (trained,))
+    return steps[:1] + [curve] + steps[1:]
 
 
 def main(argv=None) -> int:
