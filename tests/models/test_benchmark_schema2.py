@@ -228,3 +228,28 @@ def test_the_benchmark_refuses_a_file_whose_healthy_records_are_their_own_refere
         train.build_data(compose_train(copy, "data.split.by=unit", "data.length=512",
                                        "+data.record_spectrum={nfft:2048,bins:128}",
                                        "data.healthy_reference=stored"))
+
+
+def _resume_argv(data, out, *more):
+    """A run of the trees, as tests/models/test_diagnosis_resume.py stops and resumes it."""
+    return ["--data", str(data), "--out", str(out), "--split-by", "unit", "--methods",
+            "trees", "spectrum_trees", "--snr", "inf", "0", "--noise-on", "reference",
+            "--no-operating-split", "--fractions", "0.5", "0.25", "0.25",
+            "--baselines-fit-on", "train", "--trees-tune", "0", *more]
+
+
+def test_resume_refuses_another_runs_options_or_nothing_to_resume(
+        schema2_dataset, tmp_path, capsys, monkeypatch):  # noqa: F811
+    bench = load_benchmark("diagnosis")
+    out = tmp_path / "out"
+    assert bench.main(_resume_argv(schema2_dataset, out, "--resume")) == 2
+    assert "holds no args.json" in capsys.readouterr().err
+    monkeypatch.setattr(bench, "run_split", lambda *args, **kwargs: None)
+    assert bench.main(_resume_argv(schema2_dataset, out)) == 0  # its options, and no row
+    saved = json.loads((out / "args.json").read_text())
+    assert saved["snr"] == [float("inf"), 0.0] and "resume" not in saved
+    (out / "args.json").write_text(json.dumps({**saved, "snr": [1.0]}))
+    capsys.readouterr()
+    assert bench.main(_resume_argv(schema2_dataset, out, "--resume")) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "--snr [1.0] there, [inf, 0.0] here" in err

@@ -1,5 +1,6 @@
 """benchmarks/diagnosis.py --resume: a run stopped midway goes on to the rows an
-uninterrupted run gives, scoring only those it lacked; other options are refused."""
+uninterrupted run gives, scoring only those it lacked (slow; its refusals are in
+tests/models/test_benchmark_schema2.py, on that module's file)."""
 
 import json
 
@@ -66,20 +67,3 @@ def test_a_stopped_run_resumes_to_the_rows_of_an_uninterrupted_one(
         assert sorted(one) == sorted(two)
         for key in one:
             np.testing.assert_array_equal(one[key], two[key])
-
-
-def test_resume_refuses_another_runs_options_or_nothing_to_resume(
-        schema2_dataset, tmp_path, capsys, monkeypatch):  # noqa: F811
-    bench = load_benchmark("diagnosis")
-    out = tmp_path / "out"
-    assert bench.main(_argv(schema2_dataset, out, "--resume")) == 2
-    assert "holds no args.json" in capsys.readouterr().err
-    monkeypatch.setattr(bench, "run_split", lambda *args, **kwargs: None)
-    assert bench.main(_argv(schema2_dataset, out)) == 0  # its options, and no row
-    saved = json.loads((out / "args.json").read_text())
-    assert saved["snr"] == [float("inf"), 0.0] and "resume" not in saved
-    (out / "args.json").write_text(json.dumps({**saved, "snr": [1.0]}))
-    capsys.readouterr()
-    assert bench.main(_argv(schema2_dataset, out, "--resume")) == 2
-    err = capsys.readouterr().err
-    assert err.count("\n") == 1 and "--snr [1.0] there, [inf, 0.0] here" in err
