@@ -55,6 +55,7 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
+from benchmarks.support.adapted import CNN_ROWS, adapted_row, runs_of  # noqa: E402
 from benchmarks.support.dataset_file import (  # noqa: E402
     drawn_orders,  # noqa: F401  (the tests read it here)
     measure_through_encoder,
@@ -346,62 +347,6 @@ def run_split(data, train, test, args, snrs, label, checkpoints=(), val=None, po
                          **mcnemar_exact(right[row["method"], row["snr_db"]],
                                          right[best["method"], row["snr_db"]])}
     return rows
-
-
-def runs_of(method) -> int:
-    """The healthy runs a method's records carry a record (a CNN's ``reference_runs``;
-    every other method reads one reference)."""
-    return int(getattr(method, "reference_runs", 1))
-
-
-#: The rows of the CNN: its own, and its label-free adaptation (--cnn-adapt-healthy).
-CNN_ROWS = ("cnn", "cnn_adapted")
-
-
-def adapted_row(cnn, row, records, data, val, val_scores, test, snr, args, label, power,
-                right, predictions) -> dict:
-    """The ``cnn_adapted`` row beside the CNN's ``row`` at one SNR: its scores of the test
-    ``records`` carried to their condition by the healthy runs there
-    (benchmarks/support/adapted.py), decided by the same thresholds, calibrated by the
-    same temperature (fitted on validation)."""
-    from benchmarks.support.adapted import healthy_shift
-    from models.learned.training import diagnosis_of
-
-    start = time.perf_counter()
-    shift, (n_val, n_test) = healthy_shift(cnn, data, val, test, snr, args.seed, power)
-    scores, contribution_logits = cnn.record_outputs(records)
-    diagnosis = diagnosis_of(shift.probabilities(scores), contribution_logits,
-                             cnn.thresholds_)
-    seconds = (time.perf_counter() - start) / max(len(test), 1)
-    scored = evaluate(diagnosis, data["kinds"][test], data["contributions"][test],
-                      interaction=(data["interaction"][test] if "interaction" in data
-                                   else None))
-    right["cnn_adapted", snr] = np.all(np.asarray(diagnosis.kinds, bool)
-                                       == np.asarray(data["kinds"][test], bool), axis=1)
-    if predictions is not None:
-        key = f"{label}/cnn_adapted/{snr:g}"
-        predictions[f"{key}/scores"] = np.asarray(diagnosis.scores, np.float32)
-        predictions[f"{key}/kinds"] = np.asarray(diagnosis.kinds, bool)
-    calibration = None
-    if row.get("calibration") is not None:  # the CNN's temperature, fitted on validation
-        calibration = calibrated(val_scores, data, val, test, diagnosis, snr, args,
-                                 f"{label}_adapted")
-    print(f"  {label:9s} cnn_adapted SNR {snr:>5}: exact {scored['exact_match']:.3f} "
-          f"macro-F1 {scored['macro_f1']:.3f} ({n_test} healthy runs at the test "
-          f"condition, {n_val} at validation's)", flush=True)
-    return {**row, "method": "cnn_adapted",
-            **{k: scored[k] for k in ("exact_match", "macro_f1", "contribution_mae",
-                                      "contribution_mae_right", "contribution_mae_wrong",
-                                      "contribution_mae_compound", "by_compound",
-                                      "per_kind")},
-            "by_interaction": scored.get("by_interaction"),
-            "seconds_per_record": row["seconds_per_record"] + seconds,
-            "calibration": calibration, "threshold_check": None, "joint_check": None,
-            "paired": None,
-            "adaptation": {"from": "healthy runs: pairs of stored references of one unit "
-                                   "at one condition", "fault_labels_read": "none at the "
-                                   "test condition", "runs_validation": n_val,
-                           "runs_test": n_test, **shift.as_dict()}}
 
 
 def main(argv=None) -> int:
