@@ -404,64 +404,24 @@ def build_model(cfg, length: int, length_name: str = "data.length"):
 
 
 def build_optimizer(cfg, model):
-    """Optimizer and LR scheduler of ``cfg.optimizer``."""
-    import torch
+    """Optimizer and LR scheduler of ``cfg.optimizer`` (:mod:`models.learned.schedules`)."""
+    from models.learned.schedules import optimizer_and_schedule
 
-    opt = cfg.optimizer
-    name = str(opt.name)
-    if not (isinstance(opt.lr, (int, float)) and opt.lr > 0):
-        raise ConfigError(f"optimizer.lr = {opt.lr!r}: accepted a number > 0")
-    if name == "adamw":
-        optimizer = torch.optim.AdamW(model.parameters(), lr=float(opt.lr),
-                                      weight_decay=float(opt.weight_decay),
-                                      betas=tuple(opt.betas or (0.9, 0.999)))
-    elif name == "sgd":
-        optimizer = torch.optim.SGD(model.parameters(), lr=float(opt.lr),
-                                    momentum=float(opt.momentum or 0.0),
-                                    weight_decay=float(opt.weight_decay))
-    else:
-        raise ConfigError(f"optimizer.name = {name!r}: accepted 'adamw' or 'sgd'")
-    sched = str(opt.scheduler)
-    if sched == "cosine":
-        scheduler = torch.optim.lr_scheduler.CosineAnnealingLR(
-            optimizer, T_max=int(cfg.trainer.max_epochs))
-    elif sched == "plateau":
-        from models.learned.training import MONITORS
-
-        factor, patience, floor = _plateau(opt)
-        scheduler = torch.optim.lr_scheduler.ReduceLROnPlateau(
-            optimizer, mode=MONITORS.get(str(cfg.trainer.monitor), "min"), factor=factor,
-            patience=patience, min_lr=floor)
-    elif sched in ("none", "None"):
-        scheduler = None
-    else:
-        raise ConfigError(f"optimizer.scheduler = {sched!r}: accepted cosine, plateau or none")
-    return optimizer, scheduler
-
-
-def _plateau(opt) -> tuple[float, int, float]:
-    """``optimizer.plateau``'s factor, patience and min_lr, checked."""
-    plateau = opt.get("plateau") or {}
-    factor, patience = plateau.get("factor", 0.5), plateau.get("patience", 3)
-    floor = plateau.get("min_lr", 1.0e-5)
-    if not (isinstance(factor, (int, float)) and 0 < factor < 1):
-        raise ConfigError(f"optimizer.plateau.factor = {factor!r}: accepted 0 < factor < 1")
-    if isinstance(patience, bool) or not isinstance(patience, int) or patience < 1:
-        raise ConfigError(f"optimizer.plateau.patience = {patience!r}: accepted an integer "
-                          ">= 1 [epochs]")
-    if not (isinstance(floor, (int, float)) and 0 < floor < float(opt.lr)):
-        raise ConfigError(f"optimizer.plateau.min_lr = {floor!r}: accepted 0 < min_lr < "
-                          f"optimizer.lr = {opt.lr}")
-    return float(factor), int(patience), float(floor)
+    try:
+        return optimizer_and_schedule(model.parameters(), cfg.optimizer,
+                                      int(cfg.trainer.max_epochs), str(cfg.trainer.monitor))
+    except ValueError as err:
+        raise ConfigError(str(err)) from None
 
 
 def _stop_at_plateau(cfg) -> dict:
-    """The Fitter's plateau criterion under ``optimizer.scheduler=plateau``: stop once the
-    LR is at ``optimizer.plateau.min_lr`` and its patience has passed there."""
-    if str(cfg.optimizer.scheduler) != "plateau":
-        return {}
-    _, patience, floor = _plateau(cfg.optimizer)
-    return {"stop_at_lr": floor, "plateau_patience": patience}
+    """The Fitter's plateau criterion under ``optimizer.scheduler=plateau``."""
+    from models.learned.schedules import plateau_stop
+
+    try:
+        return plateau_stop(cfg.optimizer)
+    except ValueError as err:
+        raise ConfigError(str(err)) from None
 
 
 def _loader(dataset, cfg, *, train: bool, device):

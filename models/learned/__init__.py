@@ -2,7 +2,8 @@
 
 - :mod:`~models.learned.cnn1d`: the network (WDCNN-style, multi-task);
 - :mod:`~models.learned.training`: its training loop (shared by ``train.py`` and
-  :class:`~models.learned.cnn_diagnoser.CNNDiagnoser`);
+  :class:`~models.learned.cnn_diagnoser.CNNDiagnoser`); :mod:`~models.learned.schedules`:
+  a config's optimizer and learning-rate schedule;
 - :mod:`~models.learned.checkpoint`: checkpoints, written atomically;
 - :mod:`~models.learned.cnn_diagnoser`: the network with the fit / predict face of
   :mod:`models.base`; :mod:`~models.learned.cnn_ensemble`: several, averaged;
