@@ -103,6 +103,17 @@ def _json_safe(obj):
     return obj
 
 
+def _extra_train_paths(data) -> list[Path]:
+    """``data.extra_train_paths`` (none when absent): files whose records the training
+    split adds, but for those of a unit validated or tested on."""
+    extra = [Path(str(p)) for p in (data.get("extra_train_paths") or [])]
+    for p in extra:
+        if not p.is_file():
+            raise ConfigError(f"data.extra_train_paths: {p} is no file (accepted dataset "
+                              "files to train on besides data.paths)")
+    return extra
+
+
 def _paths(data) -> list[Path]:
     paths = data.paths
     if isinstance(paths, (str, Path)):
@@ -148,6 +159,11 @@ def build_data(cfg) -> dict:
                                               seed=int(split.seed))
         except ValueError as err:
             raise ConfigError(f"data.split.{err}") from None
+    extra = _extra_train_paths(data)
+    if extra:  # more records to train on, never of a unit validated or tested on
+        from datasets.splits import extra_training_records
+
+        splits["extra_train"] = extra_training_records(paths, extra, splits)
     for name in ("train", "val", "test"):
         if not splits[name].size:
             raise ConfigError(
@@ -209,9 +225,13 @@ def build_data(cfg) -> dict:
                   reference_channel=_reference_channel(data),
                   reference_runs=_reference_runs(data))
     seed = int(data.noise_seed)
-    out = {"splits": splits, "paths": paths, "healthy_reference": reference}
+    out = {"splits": splits, "paths": paths, "extra_train_paths": extra,
+           "healthy_reference": reference}
+    served = [*paths, *extra]  # ids into paths are the same in the concatenation
+    training = np.concatenate([splits["train"], splits.get("extra_train",
+                                                           np.zeros(0, np.int64))])
     try:
-        out["train"] = IASDataset(paths, splits["train"], crop=data.crop_train,
+        out["train"] = IASDataset(served, training, crop=data.crop_train,
                                   snr_db=data.snr_db, noise_seed=seed, **common)
         out["val"] = IASDataset(paths, splits["val"], crop="center", snr_db=data.eval_snr_db,
                                 noise_seed=seed + 1, **common)
@@ -549,6 +569,8 @@ def _train(cfg, output_dir) -> dict:
     splits = data["splits"]
     (run_dir / "splits.json").write_text(json.dumps(
         {"paths": [str(p) for p in data["paths"]], "by": str(cfg.data.split.by),
+         **({"extra_train_paths": [str(p) for p in data["extra_train_paths"]]}
+            if data["extra_train_paths"] else {}),
          **{k: v.tolist() for k, v in splits.items()}}))
     meta = {"net": net, "input_length": data["length"], "fs": data["train"].fs,
             "record_samples": int(data["train"].table.n_samples),  # the records' length

@@ -530,6 +530,22 @@ def split_records(path_or_paths, fractions=(0.7, 0.15, 0.15), seed: int = 0,
     return _split_by_operating(table, frac, test_above_rpm, val_above_rpm)
 
 
+def extra_training_records(paths, extra_paths, splits: dict) -> np.ndarray:
+    """The records of ``extra_paths`` a split may train on: global ids in the files
+    ``paths + extra_paths`` concatenated (after every record of ``paths``), all but those
+    of a unit the split validates or tests on (``splits["val"]``, ``splits["test"]``, ids
+    into ``paths``), so that no gearbox is on two sides. Records of other gearboxes
+    (another unit population: another ``dataset.seed``) all train.
+    """
+    paths = [Path(p) for p in ([paths] if isinstance(paths, (str, Path)) else paths)]
+    n_first = read_table(paths, scan_samples=False).n_records
+    table = read_table([*paths, *(Path(p) for p in extra_paths)], scan_samples=False)
+    # ids into paths are the same in the concatenation, and a unit's group spans its files
+    held = table.unit_group[np.concatenate([splits["val"], splits["test"]]).astype(np.int64)]
+    candidates = np.arange(n_first, table.n_records, dtype=np.int64)
+    return candidates[~np.isin(table.unit_group[candidates], held)]
+
+
 def subsample_train(path_or_paths, train, *, records: int | None = None,
                     units: int | None = None, seed: int = 0) -> np.ndarray:
     """A part of a training split, for a learning curve: fewer units, fewer records.

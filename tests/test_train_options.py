@@ -230,6 +230,32 @@ def test_a_run_whose_reference_averages_several_healthy_runs(schema2_dataset, tm
                                        "+data.reference_runs=2"))
 
 
+def test_extra_training_records_never_come_from_a_unit_validated_or_tested_on(
+        schema2_dataset, tmp_path):
+    """data.extra_train_paths: a file's records join the training split, but for those of
+    the split's validation and test units (a copy of the file: its own units again)."""
+    import shutil
+
+    extra = tmp_path / "more.h5"
+    shutil.copy(schema2_dataset, extra)
+    cfg = compose_train(schema2_dataset, "data.split.by=unit", "model=wdcnn_small",
+                        "data.length=512", f"+data.extra_train_paths=[{extra}]",
+                        "trainer.max_epochs=1", "trainer.patience=null")
+    data = train.build_data(cfg)
+    splits, n = data["splits"], len(load_arrays(schema2_dataset)["index"])
+    # the copy's records of the training units, and only those
+    np.testing.assert_array_equal(np.sort(splits["extra_train"]), np.sort(splits["train"]) + n)
+    assert len(data["train"]) == 2 * splits["train"].size
+    train.train(cfg, tmp_path / "run")
+    saved = json.loads((tmp_path / "run" / "splits.json").read_text())
+    assert saved["extra_train_paths"] == [str(extra)] and saved["paths"] == [
+        str(schema2_dataset)]
+    assert sorted(saved["extra_train"]) == sorted(splits["extra_train"].tolist())
+    with pytest.raises(train.ConfigError, match="data.extra_train_paths: .* is no file"):
+        train.build_data(compose_train(schema2_dataset, "data.split.by=unit",
+                                       f"+data.extra_train_paths=[{tmp_path / 'none.h5'}]"))
+
+
 def test_a_plateau_schedule_trains_until_its_floor_has_had_its_patience(learnable, tmp_path):
     """optimizer.scheduler=plateau: the LR comes down on each plateau of the monitor and
     the run stops at the floor (a plateau criterion, not a fixed number of epochs); its
