@@ -114,7 +114,13 @@ def candidate_steps(root: Path, data: Path, python: str = sys.executable) -> lis
     steps += [
         Step("choice", [python, "benchmarks/recipe_choice.py", "--out", str(root / "choice"),
                         *(f"{n}={val / n / 'results.json'}" for n in names)],
-             root / "choice" / "recipe_choice.md", tuple(f"val_{n}" for n in names))]
+             root / "choice" / "recipe_choice.md", tuple(f"val_{n}" for n in names)),
+        Step("choice_operating", [python, "benchmarks/recipe_choice.py", "--out",
+                                  str(root / "choice_operating"),
+                                  *(f"{n}={val / n / 'results.json'}"
+                                    for n in ("operating", "operating_invariant"))],
+             root / "choice_operating" / "recipe_choice.md",
+             ("val_operating", "val_operating_invariant"))]
     # the learning curve second (after the second seed): whether more records would help
     # decides whether more are generated, which takes hours of its own
     curve = Step("learning_curve", [python, "benchmarks/learning_curve.py", "--out",

@@ -27,6 +27,8 @@ def test_each_candidate_is_the_reference_with_one_change_read_on_validation(tmp_
         tmp_path / "v3" / "reference_seed1" / "checkpoints" / "best.pt")
     assert set(steps["choice"].after) == {f"val_{n}" for n in (
         "reference", *plan.CANDIDATES, "ensemble")}
+    # the speed-invariant levels are judged on the split by operating condition, apart
+    assert steps["choice_operating"].after == ("val_operating", "val_operating_invariant")
 
 
 def test_a_step_waits_on_a_file_another_run_makes(tmp_path):
