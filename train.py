@@ -103,6 +103,14 @@ def _json_safe(obj):
     return obj
 
 
+def _peak_memory_mib() -> float:
+    """This process's peak resident memory so far [MiB] (``ru_maxrss``: KiB on Linux)."""
+    import resource
+
+    peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+    return float(peak) / (1024.0 * 1024.0 if sys.platform == "darwin" else 1024.0)
+
+
 def _extra_train_paths(data) -> list[Path]:
     """``data.extra_train_paths`` (none when absent): files whose records the training
     split adds, but for those of a unit validated or tested on."""
@@ -650,7 +658,7 @@ def _train(cfg, output_dir) -> dict:
         "best_epoch": best["best_epoch"], "monitor": str(trainer.monitor),
         "best_value": best["best"], "epochs_run": fitter.epoch,
         "stopped_early": fitter.stopped_early, "plateau_reached": fitter.plateau_reached,
-        "train_seconds": seconds,
+        "train_seconds": seconds, "peak_memory_mib": _peak_memory_mib(),
         "device": str(device), "n_params": model.n_params(), "input_length": data["length"],
         "thresholds": thresholds.tolist(), "run_dir": _shown_path(run_dir)}
     (run_dir / "test_metrics.json").write_text(json.dumps(_json_safe(summary), indent=2))

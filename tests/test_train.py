@@ -131,6 +131,13 @@ def test_a_few_epochs_learn_beat_chance_and_write_every_output(learnable, tmp_pa
                                   "localized_inner", "localized_outer", "localized_ball"}
     assert all({"precision", "recall", "auroc"} <= set(v) for v in m["per_kind"].values())
     assert 0 <= m["contribution_mae"] < 0.5
+    # what the run cost: the process's peak memory when it ended (it only grows; torch
+    # alone takes more than 50 MiB), in MiB
+    import resource
+
+    assert saved["train_seconds"] > 0
+    assert 50 < saved["peak_memory_mib"] <= resource.getrusage(
+        resource.RUSAGE_SELF).ru_maxrss / 1024
     # The checkpoint serves the diagnoser face (for the benchmark).
     diag = CNNDiagnoser.from_checkpoint(tmp_path / "checkpoints" / "best.pt", device="cpu")
     assert diag.thresholds_.shape == (6,) and diag.input_length_ == N_SAMPLES
