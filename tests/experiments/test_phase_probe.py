@@ -77,6 +77,7 @@ def test_main_prints_a_row_per_race(bench, single_fault_dataset, capsys):
     assert "--data" in capsys.readouterr().err
 
 
+@pytest.mark.slow  # the default suite's longest test (about 106 s): a one-off probe's
 def test_stacking_finds_what_a_feature_adds_to_the_scores_and_nothing_more(bench):
     """The network's inner-race score is mostly a nuisance that a feature measures; the
     outer race's score is all there is. Trees on the logit alone rank as the score does."""
