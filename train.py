@@ -47,16 +47,14 @@ from pathlib import Path
 
 import numpy as np
 
+from models.learned import data_settings as settings
+from models.learned.data_settings import ConfigError, snr_name  # noqa: F401 (the app's own)
 from models.learned.metrics_file import METRIC_COLUMNS, MetricsCSV, read_metrics  # noqa: F401
 
 EXIT_CONFIG = 2
 EXIT_INTERRUPTED = 130
 RESUME_MUST_MATCH = ("data", "model", "optimizer", "seed")
 """Config sections a resumed run must share with the checkpoint (trainer.* may change)."""
-
-
-class ConfigError(ValueError):
-    """The config cannot be run as given (the message names the field)."""
 
 
 def check_datasets_package() -> None:
@@ -71,12 +69,6 @@ def check_datasets_package() -> None:
 
 
 # -- config helpers -----------------------------------------------------------------------
-
-def _container(cfg) -> dict:
-    from omegaconf import OmegaConf
-
-    return OmegaConf.to_container(cfg, resolve=True) if not isinstance(cfg, dict) else cfg
-
 
 def _flatten(d: dict, prefix: str = "") -> dict:
     out = {}
@@ -111,30 +103,14 @@ def _peak_memory_mib() -> float:
     return float(peak) / (1024.0 * 1024.0 if sys.platform == "darwin" else 1024.0)
 
 
-def _extra_train_paths(data) -> list[Path]:
-    """``data.extra_train_paths`` (none when absent): files whose records the training
-    split adds, but for those of a unit validated or tested on."""
-    extra = [Path(str(p)) for p in (data.get("extra_train_paths") or [])]
-    for p in extra:
-        if not p.is_file():
-            raise ConfigError(f"data.extra_train_paths: {p} is no file (accepted dataset "
-                              "files to train on besides data.paths)")
-    return extra
-
-
-def _paths(data) -> list[Path]:
-    paths = data.paths
-    if isinstance(paths, (str, Path)):
-        paths = [paths]
-    paths = [Path(str(p)).expanduser() for p in paths]
-    if not paths:
-        raise ConfigError("data.paths = []: accepted one or more dataset files")
-    for p in paths:
-        if not p.is_file():
-            raise FileNotFoundError(
-                f"data.paths: dataset file {p} does not exist (write one with "
-                "`python -m datasets.generate dataset=small`, or set data.paths=[...])")
-    return paths
+def _shown_path(path: Path) -> str:
+    """``path`` relative to the working directory when inside it (a run's JSON is then
+    the same on every machine), else absolute."""
+    path = Path(path).resolve()
+    try:
+        return str(path.relative_to(Path.cwd().resolve()))
+    except ValueError:
+        return str(path)
 
 
 # -- building blocks ----------------------------------------------------------------------
@@ -145,9 +121,10 @@ def build_data(cfg) -> dict:
     from datasets.torch_dataset import IASDataset
 
     data = cfg.data
-    paths = _paths(data)
+    paths = settings.paths(data)
     # checked before any work
-    noise_on, measured, label = _noise_on(data), _measured(data), _contribution_label(data)
+    noise_on, measured = settings.noise_on(data), settings.measured(data)
+    label = settings.contribution_label(data)
     split = data.split
     try:
         splits = split_records(paths, fractions=tuple(split.fractions), seed=int(split.seed),
@@ -167,7 +144,7 @@ def build_data(cfg) -> dict:
                                               seed=int(split.seed))
         except ValueError as err:
             raise ConfigError(f"data.split.{err}") from None
-    extra = _extra_train_paths(data)
+    extra = settings.extra_train_paths(data)
     if extra:  # more records to train on, never of a unit validated or tested on
         from datasets.splits import extra_training_records
 
@@ -178,8 +155,8 @@ def build_data(cfg) -> dict:
                 f"data.split: the {name} split is empty (by={split.by}, fractions="
                 f"{list(split.fractions)}, {sum(s.size for s in splits.values())} records): "
                 "training needs all three (checkpoints are chosen on val, scores on test)")
-    reference, spectrum = None, _record_spectrum(data)
-    source = _healthy_reference(data)
+    reference, spectrum = None, settings.record_spectrum(data)
+    source = settings.healthy_reference(data)
     if source is not None and spectrum is None:
         raise ConfigError(f"data.healthy_reference = {source} needs data.record_spectrum: "
                           "accepted it only with a record spectrum")
@@ -224,14 +201,14 @@ def build_data(cfg) -> dict:
                               else f"data.noise_on = vibration: {err}") from None
     common = dict(length=data.length, window=data.window, hop=data.hop,
                   normalize=str(data.normalize), order_domain=bool(data.order_domain),
-                  samples_per_rev=int(data.samples_per_rev), scalars=_scalars(data),
+                  samples_per_rev=int(data.samples_per_rev), scalars=settings.scalars(data),
                   record_spectrum=spectrum, healthy_reference=reference, noise_floor=floor,
                   snr_on=noise_on if noise_on in ("reference", "vibration") else "record",
                   noise_cut_hz=cut,
                   measure=measured, contribution_label=label,
-                  cache_measured=_flag(data, "cache_measured"),
-                  reference_channel=_reference_channel(data),
-                  reference_runs=_reference_runs(data))
+                  cache_measured=settings.flag(data, "cache_measured"),
+                  reference_channel=settings.reference_channel(data),
+                  reference_runs=settings.reference_runs(data))
     seed = int(data.noise_seed)
     out = {"splits": splits, "paths": paths, "extra_train_paths": extra,
            "healthy_reference": reference}
@@ -249,7 +226,7 @@ def build_data(cfg) -> dict:
         out["val_snrs"] = {snr_name(snr): IASDataset(paths, splits["val"], crop="center",
                                                      snr_db=snr, noise_seed=seed + 1,
                                                      **common)
-                           for snr in _val_snrs(data)} or None
+                           for snr in settings.val_snrs(data)} or None
     except ValueError as err:
         raise ConfigError(f"data: {err}") from None
     if data.window is not None:
@@ -267,146 +244,6 @@ def build_data(cfg) -> dict:
     return out
 
 
-def snr_name(snr) -> str:
-    """A validation SNR's name in the metrics' columns: ``clean`` or ``0dB``."""
-    return "clean" if snr is None or math.isinf(float(snr)) else f"{float(snr):g}dB"
-
-
-def _val_snrs(data) -> list:
-    """``data.val_snr_db``: the SNRs [dB] the checkpoint is chosen across (null in the
-    list: clean), or none (the checkpoint chosen at ``data.eval_snr_db``)."""
-    values = data.get("val_snr_db")
-    if values is None:
-        return []
-    try:
-        snrs = [None if v is None else float(v) for v in values]
-    except (TypeError, ValueError):
-        snrs = []
-    if not snrs or any(v is not None and math.isnan(v) for v in snrs) \
-            or len({snr_name(v) for v in snrs}) != len(snrs):
-        raise ConfigError(f"data.val_snr_db = {values!r}: accepted null or a list of distinct "
-                          "SNRs [dB] (null or inf in it: clean)")
-    return [None if v is not None and math.isinf(v) else v for v in snrs]
-
-
-def _scalars(data) -> list[str]:
-    """``data.scalars`` checked: names of datasets.features.SCALARS."""
-    from datasets.features import check_scalars
-
-    try:
-        names = data.get("scalars")
-        if names is not None and not isinstance(names, (str, list, tuple)):
-            names = _container(names)
-        names = list(check_scalars(names))
-    except ValueError as err:
-        raise ConfigError(f"data.{err}") from None
-    if "log_rms_re_reference" in names and _healthy_reference(data) != "stored":
-        raise ConfigError("data.scalars = [..., 'log_rms_re_reference'] reads each record's "
-                          "own reference: accepted with data.healthy_reference=stored")
-    return names
-
-
-def _record_spectrum(data) -> dict | None:
-    """``data.record_spectrum`` checked: None or nfft, bins, floor_db."""
-    from datasets.features import check_record_spectrum
-
-    spec = data.get("record_spectrum")
-    try:
-        return check_record_spectrum(None if spec is None else _container(spec))
-    except ValueError as err:
-        raise ConfigError(f"data.{err}") from None
-
-
-def _shown_path(path: Path) -> str:
-    """``path`` relative to the working directory when inside it (a run's JSON is then
-    the same on every machine), else absolute."""
-    path = Path(path).resolve()
-    try:
-        return str(path.relative_to(Path.cwd().resolve()))
-    except ValueError:
-        return str(path)
-
-
-def _noise_on(data) -> str:
-    """``data.noise_on`` checked: what the SNRs are set on (absent: each record's power)."""
-    from datasets.noise_floor import NOISE_ON
-
-    accepted = (*NOISE_ON, "reference", "vibration")
-    value = data.get("noise_on", "record")
-    if value not in accepted:
-        raise ConfigError(f"data.noise_on = {value!r}: accepted one of {list(accepted)} "
-                          "(each record's fluctuation power, the healthy gearbox's "
-                          "simulated at its condition, the record's stored healthy "
-                          "reference's, or that reference's power above data.noise_cut_factor "
-                          "times the speed loop's bandwidth, the gearbox's vibration: "
-                          "schema-2 files)")
-    return value
-
-
-def _contribution_label(data) -> str:
-    """``data.contribution_label`` checked (absent: the energy shares)."""
-    from datasets.torch_dataset import CONTRIBUTION_LABELS
-
-    value = data.get("contribution_label", "energy")
-    if value not in CONTRIBUTION_LABELS:
-        raise ConfigError(f"data.contribution_label = {value!r}: accepted one of "
-                          f"{list(CONTRIBUTION_LABELS)}")
-    return value
-
-
-def _measured(data) -> bool:
-    """``data.measured`` checked: serve the encoder's measured IAS (absent: the true one)."""
-    return _flag(data, "measured")
-
-
-def _flag(data, name: str) -> bool:
-    """``data.<name>`` checked: true or false (absent: false)."""
-    value = data.get(name, False)
-    if not isinstance(value, bool):
-        raise ConfigError(f"data.{name} = {value!r}: accepted true or false")
-    return value
-
-
-HEALTHY_REFERENCES = ("simulated", "stored")
-"""``data.healthy_reference``: the nominal gearbox simulated at each condition (``true``
-too), or each record's own stored healthy run (schema 2)."""
-
-
-def _reference_channel(data) -> bool:
-    """``data.reference_channel`` checked: it reads each record's stored reference."""
-    on = _flag(data, "reference_channel")
-    if on and _healthy_reference(data) != "stored":
-        raise ConfigError("data.reference_channel = true pairs each input with its record's "
-                          "own reference: accepted with data.healthy_reference=stored")
-    return on
-
-
-def _reference_runs(data) -> int:
-    """``data.reference_runs`` checked (1 when absent): healthy runs a record's stored
-    reference averages."""
-    runs = data.get("reference_runs", 1)
-    if isinstance(runs, bool) or not isinstance(runs, int) or runs < 1:
-        raise ConfigError(f"data.reference_runs = {runs!r}: accepted an integer >= 1 (the "
-                          "healthy runs of a record's unit at its condition averaged)")
-    if runs > 1 and _healthy_reference(data) != "stored":
-        raise ConfigError(f"data.reference_runs = {runs} averages stored healthy runs: "
-                          "accepted with data.healthy_reference=stored")
-    return runs
-
-
-def _healthy_reference(data) -> str | None:
-    """``data.healthy_reference`` checked: "simulated", "stored" or None (false, absent)."""
-    value = data.get("healthy_reference", False)
-    if value is True:
-        return "simulated"
-    if value is False or value is None:
-        return None
-    if value not in HEALTHY_REFERENCES:
-        raise ConfigError(f"data.healthy_reference = {value!r}: accepted false, true "
-                          f"(simulated) or one of {HEALTHY_REFERENCES}")
-    return value
-
-
 def build_model(cfg, length: int, length_name: str = "data.length"):
     """The network of ``cfg.model``, checked against the input length.
 
@@ -416,10 +253,10 @@ def build_model(cfg, length: int, length_name: str = "data.length"):
     from models.learned.cnn1d import WDCNN, tied_to_length
     from models.learned.cnn_diagnoser import extra_input_sizes
 
-    net = {**tied_to_length(_container(cfg.model.net), length),
-           **extra_input_sizes(_scalars(cfg.data), _record_spectrum(cfg.data),
-                               _healthy_reference(cfg.data) is not None,
-                               _reference_channel(cfg.data))}
+    net = {**tied_to_length(settings.container(cfg.model.net), length),
+           **extra_input_sizes(settings.scalars(cfg.data), settings.record_spectrum(cfg.data),
+                               settings.healthy_reference(cfg.data) is not None,
+                               settings.reference_channel(cfg.data))}
     try:
         model = WDCNN(**net)
     except (TypeError, ValueError) as err:
@@ -525,7 +362,7 @@ def _train(cfg, output_dir) -> dict:
         tuned_thresholds,
     )
 
-    config = _container(cfg)
+    config = settings.container(cfg)
     trainer = cfg.trainer
     resume_from = resume_checkpoint(trainer.resume) if trainer.resume else None
     saved = load_checkpoint(resume_from) if resume_from else None
@@ -587,12 +424,12 @@ def _train(cfg, output_dir) -> dict:
                            "hop": cfg.data.hop, "normalize": str(cfg.data.normalize),
                            "order_domain": bool(cfg.data.order_domain),
                            "samples_per_rev": int(cfg.data.samples_per_rev),
-                           "scalars": _scalars(cfg.data),
-                           "record_spectrum": _record_spectrum(cfg.data),
+                           "scalars": settings.scalars(cfg.data),
+                           "record_spectrum": settings.record_spectrum(cfg.data),
                            "healthy_reference": None if data["healthy_reference"] is None
                            else data["healthy_reference"].to_dict(),
-                           "reference_channel": _reference_channel(cfg.data),
-                           "reference_runs": _reference_runs(cfg.data)}}
+                           "reference_channel": settings.reference_channel(cfg.data),
+                           "reference_runs": settings.reference_runs(cfg.data)}}
     ckpt_dir = run_dir / "checkpoints"
     per_snr = tuple(f"{key}@{name}" for name in (data["val_snrs"] or {})
                     for key in ("val_loss", "val_exact_match", "val_macro_f1"))

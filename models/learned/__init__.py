@@ -10,9 +10,10 @@
 - :mod:`~models.learned.calibration`: calibration of the presence probabilities;
 - :mod:`~models.learned.joint`: the compound set decided jointly from the six scores;
 - :mod:`~models.learned.adaptation`: its scores carried to a new condition by healthy runs;
-- :mod:`~models.learned.metrics_file`: a training run's ``metrics.csv``.
+- :mod:`~models.learned.metrics_file`: a training run's ``metrics.csv``;
+  :mod:`~models.learned.data_settings`: a training config's ``data.*``, read and checked.
 
-Every module here but ``adaptation``, ``calibration``, ``joint`` and ``metrics_file``
-imports torch; the
+Every module here but ``adaptation``, ``calibration``, ``data_settings``, ``joint`` and
+``metrics_file`` imports torch; the
 public names are listed by :mod:`models` (imported lazily).
 """
