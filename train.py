@@ -354,6 +354,7 @@ def _train(cfg, output_dir) -> dict:
     from models.learned.checkpoint import load_checkpoint, save_checkpoint
     from models.learned.training import (
         Fitter,
+        Replayed,
         by_record,
         evaluate_records,
         resolve_device,
@@ -452,11 +453,11 @@ def _train(cfg, output_dir) -> dict:
           f"training inputs of {data['length']} samples, {model.n_params()} parameters, "
           f"on {device}", flush=True)
     start = time.perf_counter()
-    val_loader = _loader(data["val"], cfg, train=False, device=device)
+    val_loader = Replayed(_loader(data["val"], cfg, train=False, device=device))
     if data["val_snrs"] is not None:
         print(f"train: the checkpoint chosen on {trainer.monitor} averaged over validation at "
               f"{', '.join(data['val_snrs'])}", flush=True)
-        val_loader = {name: _loader(ds, cfg, train=False, device=device)
+        val_loader = {name: Replayed(_loader(ds, cfg, train=False, device=device))
                       for name, ds in data["val_snrs"].items()}
     fitter.fit(_loader(data["train"], cfg, train=True, device=device), val_loader,
                on_epoch=on_epoch)
@@ -471,9 +472,10 @@ def _train(cfg, output_dir) -> dict:
     if bool(cfg.model.get("tune_thresholds", False)):
         # Per kind, the F1-best threshold on the validation split (never the test's);
         # best.pt carries them, so a diagnoser loaded from it judges the same way.
-        val = by_record(run_batches(model, _loader(data["val"], cfg, train=False,
-                                                   device=device),
-                                    device=device, amp=fitter.amp, collect=True))
+        loader = val_loader if data["val_snrs"] is None else \
+            _loader(data["val"], cfg, train=False, device=device)
+        val = by_record(run_batches(model, loader, device=device, amp=fitter.amp,
+                                    collect=True))
         thresholds = tuned_thresholds(val["diagnosis"].scores, val["kinds"])
         best["meta"] = {**best["meta"], "thresholds": thresholds.tolist()}
         save_checkpoint(ckpt_dir / "best.pt", best)

@@ -89,6 +89,7 @@ import torch.utils.data
 
 from .features import add_noise, angle_samples, check_snr, vibration_power
 from .healthy_reference import reference_runs as healthy_runs_of
+from .measured_store import cached_measured
 from .measurement import FileEncoder
 from .preprocess import Preprocessor
 from .splits import RecordTable, open_file, read_table
@@ -169,6 +170,10 @@ class IASDataset(torch.utils.data.Dataset):
         deterministic and the noise comes after it, so every epoch after the
         first skips it, about half of an item's cost. The items are the same.
         Per process: DataLoader workers (restarted each epoch) do not keep it.
+        Where the file's measurement cache holds every record measured
+        (``benchmarks/diagnosis.py --measured``, :mod:`datasets.measured_store`),
+        the records are read from there instead, even in the first epoch: the
+        same values, shared by every loader of the process.
     order_domain : bool
         Resample each record to the carrier angle first (see the module
         docstring).
@@ -456,8 +461,13 @@ class IASDataset(torch.utils.data.Dataset):
         key = (int(record), seed is self.table.reference_encoder_seed)
         if key in self._cache:
             return self._cache[key]
-        file, _ = self.table.locate([record])
-        out = self._encoders[int(file[0])].measure(
+        file, row = (int(v[0]) for v in self.table.locate([record]))
+        if self.cache_measured:  # the file's whole measurement, where its cache holds it
+            stored = cached_measured(self.paths[file], self._encoders[file],
+                                     "references" if key[1] else "signals")
+            if stored is not None:
+                return stored[row]
+        out = self._encoders[file].measure(
             x, self.fs, self.table.unit[record], self.table.nominal_speed[record], seed[record])
         if self.cache_measured:  # the encoder is deterministic: noise comes after it
             self._cache[key] = out

@@ -202,6 +202,31 @@ class LengthBatches(torch.utils.data.Sampler):
         return len(self.batches)
 
 
+class Replayed:
+    """A loader whose batches are the same on every pass, read once and then served from
+    memory: validation, whose crops are centred and whose noise is drawn from a stream
+    fixed at epoch 0 (only the training loader gets :func:`_set_epoch`). Reading a
+    record costs far more than the network's pass over it, so a validation pass then
+    costs only the network; the batches are those a fresh pass would give, bit for bit.
+    A replayed pass draws from torch's random generator what a fresh pass draws (its
+    iterator's base seed), so that the training's random stream, and with it a resumed
+    run, is the same as without the replay."""
+
+    def __init__(self, loader):
+        self.loader = loader
+        self._batches = None
+
+    def __iter__(self):
+        if self._batches is None:
+            self._batches = list(self.loader)
+        else:  # as torch.utils.data's iterator draws its base seed when it is made
+            torch.empty((), dtype=torch.int64).random_(generator=self.loader.generator)
+        return iter(self._batches)
+
+    def __len__(self) -> int:
+        return len(self.loader)
+
+
 def _set_epoch(loader, epoch: int) -> None:
     for obj in (getattr(loader, "sampler", None), getattr(loader, "dataset", None)):
         if hasattr(obj, "set_epoch"):

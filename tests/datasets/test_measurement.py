@@ -249,3 +249,43 @@ def test_a_file_measured_whole_is_cached_beside_it_keyed_by_its_bytes_and_encode
 
     with pytest.raises(ValueError, match="every row of the file, in order"):
         measure_file(load_arrays(path, rows=[1, 0]), path)
+
+
+def test_a_loader_reads_its_records_from_the_files_measurement_cache_alike(
+        tiny_dataset, tmp_path, monkeypatch):
+    import shutil
+
+    from datasets import measured_store
+    from datasets.measurement import measure_file
+    from datasets.store import load_arrays
+
+    path = tmp_path / "d.h5"
+    shutil.copy(tiny_dataset, path)
+    measured_store.forget()
+    from datasets.healthy_reference import StoredReference
+
+    spec = {"nfft": 8192, "bins": 64, "floor_db": -60.0}
+    kwargs = dict(measure=True, cache_measured=True, record_spectrum=spec, snr_db=0.0,
+                  healthy_reference=StoredReference(spec, False, 1024).to_dict())
+    measuring = IASDataset(path, **kwargs)
+    expected = [measuring[i] for i in range(len(measuring))]
+    measure_file(load_arrays(path, references=True), path)  # the cache entry, as diagnosis
+    measured_store.forget()
+
+    def refused(self, *args, **kwargs):
+        raise AssertionError("the encoder ran although the file's cache holds the record")
+    monkeypatch.setattr(FileEncoder, "measure", refused)
+    reading = IASDataset(path, **kwargs)
+    for i, item in enumerate(expected):  # the same items, bit for bit, without the encoder
+        got = reading[i]
+        for key in ("signal", "record_spectrum"):
+            np.testing.assert_array_equal(got[key].numpy(), item[key].numpy())
+    # another loader of the process shares the arrays read
+    again = IASDataset(path, **kwargs)
+    clean = again.read_record(0)
+    assert again._encoded(0, clean, again.table.encoder_seed) is not None
+    assert measured_store.cached_measured(path, again._encoders[0], "signals") is \
+        measured_store.cached_measured(path, reading._encoders[0], "signals")
+    with pytest.raises(ValueError, match="name = 'labels'"):
+        measured_store.cached_measured(path, again._encoders[0], "labels")
+    measured_store.forget()

@@ -635,3 +635,34 @@ def test_the_plateau_criterion_stops_once_the_floor_lr_has_had_its_patience():
     assert fitter.plateau_reached and fitter.stopped_early and fitter.epoch == 7
     with pytest.raises(ValueError, match="stop_at_lr: accepted with a ReduceLROnPlateau"):
         Fitter(net, optimizer, None, device=torch.device("cpu"), stop_at_lr=1e-5)
+
+
+def test_a_replayed_validation_loader_reads_its_records_once_and_serves_them_alike(
+        single_fault_dataset):
+    from models.learned.training import Replayed
+
+    reads = []
+
+    class Counted(IASDataset):
+        def __getitem__(self, index):
+            reads.append(int(index))
+            return super().__getitem__(index)
+
+    ds = Counted(single_fault_dataset, snr_db=0.0, noise_seed=3)
+    fresh = [batch["signal"] for batch in torch.utils.data.DataLoader(ds, batch_size=4)]
+    reads.clear()
+    replayed = Replayed(torch.utils.data.DataLoader(ds, batch_size=4))
+    assert len(replayed) == len(fresh)
+    for _ in range(3):  # each pass the fresh loader's batches, bit for bit
+        before = torch.get_rng_state()
+        list(torch.utils.data.DataLoader(ds, batch_size=4))
+        fresh_draws = torch.get_rng_state()
+        torch.set_rng_state(before)
+        del reads[len(reads) - len(ds):]  # the fresh pass's own reads
+        served = [batch["signal"] for batch in replayed]
+        # and the random stream a fresh pass leaves: training goes on as without replay
+        assert torch.equal(torch.get_rng_state(), fresh_draws)
+        assert len(served) == len(fresh)
+        for a, b in zip(served, fresh, strict=True):
+            torch.testing.assert_close(a, b, rtol=0, atol=0)
+    assert sorted(reads) == list(range(len(ds)))  # every item read once, over three passes
