@@ -259,7 +259,10 @@ def family_features(records: Records, case: sim.Case, harmonics: int = 5,
         local background (line, strongest sideband); ``excess``: (n, 3)
         excess envelope power of each family [(rad/s)^2]; ``impulsive``:
         (n, 2) kurtosis and crest factor of the fluctuation; ``spectra``: the
-        frequencies [Hz] and the (n, bins) envelope and power spectra they were read in.
+        frequencies [Hz] and the (n, bins) envelope and power spectra they were read in;
+        ``lines``: (n, 3) each family's first line [Hz]. A level is NaN where its
+        background window (half the family's line, the line's bin and a bin beside it
+        left out) holds no bin: a record too short to resolve that family.
     """
     x = analysis.fluctuation(records.signals)
     f, p_spec = analysis.power_spectrum(records.signals, records.fs)
@@ -283,7 +286,7 @@ def family_features(records: Records, case: sim.Case, harmonics: int = 5,
     impulsive = np.column_stack([scipy.stats.kurtosis(x, axis=1),
                                  np.abs(x).max(axis=1) / sd])
     return {"levels": levels, "excess": excess, "impulsive": impulsive,
-            "spectra": (f, p_env, p_spec)}
+            "spectra": (f, p_env, p_spec), "lines": f0}
 
 
 class EnvelopeDiagnoser:
@@ -334,6 +337,17 @@ class EnvelopeDiagnoser:
     def _summaries(self, records: Records):
         """Each kind's summaries of the records' families, and their excess powers."""
         feats = family_features(records, self.case, self.harmonics)
+        unresolved = ~np.isfinite(feats["levels"]).all(axis=(2, 3, 4))  # (n, parts)
+        if unresolved.any():
+            i, c = np.argwhere(unresolved)[0]
+            df = feats["spectra"][0][1] - feats["spectra"][0][0]
+            raise ValueError(
+                f"EnvelopeDiagnoser: record {i}'s {PARTS[c]} family (line at "
+                f"{feats['lines'][i, c]:.3g} Hz) has no background bin at the spectrum's "
+                f"{df:.3g} Hz resolution (records of "
+                f"{records.signals.shape[-1] / records.fs:.3g} s): accepted records long "
+                f"enough that half the family's line spans 3 bins or more, about "
+                f"{6 / feats['lines'][i, c]:.3g} s here")
         per_kind = []
         for kind in FAULT_KINDS:
             c = PARTS.index(part_of(kind))

@@ -141,3 +141,26 @@ def test_a_signature_of_the_record_s_own_order_is_found(short_case):
     np.testing.assert_allclose(own.coherences(with_refs)[0], gamma, rtol=0, atol=1e-12)
     with pytest.raises(ValueError, match="Records.references is None"):
         own.coherences(records)
+
+
+def test_the_envelope_baseline_refuses_records_too_short_to_resolve_a_family():
+    """At 600 rpm the planet bearing's outer-race line is near 10 Hz: a 0.4 s record's
+    2.5 Hz bins leave its background window (half the line, the line's bin and one
+    beside it left out) empty, so the level would be NaN; refused by name instead, and
+    a record of 2 s at the same speed is read."""
+    rng = np.random.default_rng(0)
+    fs, carrier = 5120.0, 9.88  # [Hz], [rad/s]: a carrier at 600 rpm input
+    kinds = np.zeros((4, 6), bool)
+    kinds[[1, 3], 1] = True
+    for seconds, refused in ((0.4, True), (2.0, False)):
+        signals = carrier + 1e-3 * rng.standard_normal((4, int(seconds * fs)))
+        records = Records(signals, fs, np.tile([600.0, 100.0], (4, 1)))
+        envelope = EnvelopeDiagnoser(sim.Case())
+        if refused:
+            with pytest.raises(ValueError, match=r"record 0's outer family \(line at 9.9\d Hz\)"
+                                                 r" has no background bin at the spectrum's "
+                                                 r"2.5 Hz resolution \(records of 0.4 s\)"):
+                envelope.fit(records, {"kinds": kinds})
+        else:
+            scores = envelope.fit(records, {"kinds": kinds}).predict(records).scores
+            assert np.isfinite(scores).all()
