@@ -498,6 +498,8 @@ def _train(cfg, output_dir) -> dict:
         "best_value": best["best"], "epochs_run": fitter.epoch,
         "stopped_early": fitter.stopped_early, "plateau_reached": fitter.plateau_reached,
         "train_seconds": seconds, "peak_memory_mib": _peak_memory_mib(),
+        # the whole run's epochs, those before a resume included (metrics.csv's seconds)
+        "epochs_seconds": float(sum(row["seconds"] for row in fitter.history)),
         "device": str(device), "n_params": model.n_params(), "input_length": data["length"],
         "thresholds": thresholds.tolist(), "run_dir": _shown_path(run_dir)}
     (run_dir / "test_metrics.json").write_text(json.dumps(_json_safe(summary), indent=2))

@@ -77,7 +77,9 @@ def run_point(overrides: list[str], name: str, part: list[str], out: Path,
     point = checkpoint_point(run_dir, str(cfg.trainer.monitor))
     return {"name": name, "n_train_records": summary["n_records"]["train"],
             "n_train_units": units_in(run_dir), **point,
-            "train_seconds": summary["train_seconds"], "run_dir": str(run_dir)}
+            # the run's epochs, a resume's earlier ones included (older runs: this process's)
+            "train_seconds": summary.get("epochs_seconds", summary["train_seconds"]),
+            "run_dir": str(run_dir)}
 
 
 def same_split(run_dir: Path, splits: dict) -> None:

@@ -203,6 +203,13 @@ def test_resume_continues_exactly_and_runs_are_deterministic(learnable, tmp_path
     summary = train.train(compose_train(learnable, *epochs, f"trainer.resume={part}"),
                           tmp_path / "unused")
     assert summary["run_dir"] == str(part) and summary["epochs_run"] == 4
+    # the resumed process trained 2 epochs; the run's epochs' time counts all 4
+    import csv
+
+    with open(part / "metrics.csv") as f:
+        seconds = [float(row["seconds"]) for row in csv.DictReader(f)]
+    assert len(seconds) == 4 and summary["epochs_seconds"] == pytest.approx(sum(seconds))
+    assert min(seconds) > 0 and summary["train_seconds"] > 0
     assert not (tmp_path / "unused").exists()
     for name in ("last.pt", "best.pt"):
         assert same_weights(weights(full / "checkpoints" / name),
