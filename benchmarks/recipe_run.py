@@ -121,8 +121,10 @@ def candidate_steps(root: Path, data: Path, python: str = sys.executable) -> lis
                                     for n in ("operating", "operating_invariant"))],
              root / "choice_operating" / "recipe_choice.md",
              ("val_operating", "val_operating_invariant"))]
-    # the learning curve second (after the second seed): whether more records would help
-    # decides whether more are generated, which takes hours of its own
+    # each candidate's reading right after its training, so that figures come as the
+    # lanes go (a lane takes the first step ready); the learning curve second (after the
+    # second seed): whether more records would help decides whether more are generated,
+    # which takes hours of its own
     curve = Step("learning_curve", [python, "benchmarks/learning_curve.py", "--out",
                                     str(root / "learning_curve"), "--records", "1000", "2000",
                                     "4000", "--units", "10", "20", "--all-run",
@@ -130,7 +132,17 @@ def candidate_steps(root: Path, data: Path, python: str = sys.executable) -> lis
                                     "experiment=benchmark_schema2_1", "data.split.fold=0",
                                     "trainer.progress=false"],
                  root / "learning_curve" / "learning_curve.json", (trained,))
-    return steps[:1] + [curve] + steps[1:]
+    trainings = [s for s in steps if s.name.startswith("train_")]
+    readings = [s for s in steps if s not in trainings]
+    ordered = []
+    for training in trainings:
+        ordered.append(training)
+        ordered += [s for s in readings if s not in ordered and s.after
+                    and all(isinstance(a, Path) or a in {t.name for t in ordered}
+                            for a in s.after)
+                    and training.name in s.after]
+    ordered += [s for s in readings if s not in ordered]
+    return ordered[:1] + [curve] + ordered[1:]
 
 
 def main(argv=None) -> int:

@@ -29,6 +29,12 @@ def test_each_candidate_is_the_reference_with_one_change_read_on_validation(tmp_
         "reference", *plan.CANDIDATES, "ensemble")}
     # the speed-invariant levels are judged on the split by operating condition, apart
     assert steps["choice_operating"].after == ("val_operating", "val_operating_invariant")
+    # each candidate read as soon as it is trained: its reading before the next training
+    names = list(steps)
+    for name in plan.CANDIDATES:
+        after = names[names.index(f"train_{name}") + 1:]
+        following = next((n for n in after if n.startswith("train_")), None)
+        assert following is None or after.index(f"val_{name}") < after.index(following)
 
 
 def test_a_step_waits_on_a_file_another_run_makes(tmp_path):
