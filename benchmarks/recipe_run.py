@@ -16,6 +16,7 @@ same lanes (one machine, one queue).
 
 from __future__ import annotations
 
+import dataclasses
 import sys
 from pathlib import Path
 
@@ -43,15 +44,22 @@ CANDIDATES = {
 }
 #: The speed-invariant levels, on the split by operating condition.
 INVARIANT = ["data.scalars=[log_rms_re_reference,load_torque]"]
+#: More records (docs/TRAINING.md's rule, ``--more-records``): 10,000 of another unit
+#: population, so that none is a validation or test unit of the first file.
+MORE = Path("data/benchmark_schema2_1_more.h5")
+MORE_DATASET = ["dataset=benchmark_schema2_1", "dataset.seed=2027",
+                "dataset.name=benchmark_schema2_1_more"]
 
 
 def plan(root: Path, data: Path, python: str = sys.executable,
-         with_benchmark: bool = False) -> list[Step]:
+         with_benchmark: bool = False, more_records: bool = False) -> list[Step]:
     """The candidates' steps; ``with_benchmark``: the schema-2.1 benchmark's too, on the
     same lanes: its fold-0 training and scoring first (the candidates' reference), then the
     candidates, its other trainings and CNN scorings, and last the baselines' long
-    scorings, what joins them and the encoder axis."""
-    steps = candidate_steps(root, data, python)
+    scorings, what joins them and the encoder axis. ``more_records``: the candidate
+    trained on 10,000 more records too (:data:`MORE`), their generation on one lane right
+    after the learning curve that called for them."""
+    steps = candidate_steps(root, data, python, more_records)
     if not with_benchmark:
         return steps
     from benchmarks.schema2_1_run import plan as benchmark_plan
@@ -63,7 +71,8 @@ def plan(root: Path, data: Path, python: str = sys.executable,
     return first + steps + [s for s in benchmark if s not in first + late] + late
 
 
-def candidate_steps(root: Path, data: Path, python: str = sys.executable) -> list[Step]:
+def candidate_steps(root: Path, data: Path, python: str = sys.executable,
+                    more_records: bool = False) -> list[Step]:
     def train(name, experiment, out, changes):
         return Step(name, [python, "train.py", f"experiment={experiment}", *changes,
                            "trainer.progress=false", f"hydra.run.dir={out}"],
@@ -91,6 +100,14 @@ def candidate_steps(root: Path, data: Path, python: str = sys.executable) -> lis
              for name, changes in CANDIDATES.items()]
     steps.append(train("train_operating_invariant", "benchmark_schema2_1_operating",
                        root / "operating_invariant", INVARIANT))
+    generated = []
+    if more_records:
+        generated = [Step("generate_more", [python, "-m", "datasets.generate", *MORE_DATASET,
+                                            "executor.workers=1", "executor.progress=false",
+                                            f"hydra.run.dir={root}/generate_more"], MORE)]
+        more = train("train_more", "benchmark_schema2_1", root / "more",
+                     ["data.split.fold=0", f"+data.extra_train_paths=[{MORE}]"])
+        steps.insert(1, dataclasses.replace(more, after=("generate_more",)))
     val = root / "validation"
     steps.append(validate("val_reference", val / "reference", (trained,),
                           *first_split(reference)))
@@ -110,7 +127,10 @@ def candidate_steps(root: Path, data: Path, python: str = sys.executable) -> lis
                  ("train_operating_invariant",), "--operating-split-only",
                  "--cnn-operating-checkpoint",
                  str(root / "operating_invariant" / "checkpoints" / "best.pt"))]
-    names = ["reference", *CANDIDATES, "ensemble"]
+    if more_records:
+        steps.append(validate("val_more", val / "more", ("train_more",),
+                              *first_split(root / "more" / "checkpoints" / "best.pt")))
+    names = ["reference", *CANDIDATES, "ensemble", *(["more"] if more_records else [])]
     steps += [
         Step("choice", [python, "benchmarks/recipe_choice.py", "--out", str(root / "choice"),
                         *(f"{n}={val / n / 'results.json'}" for n in names)],
@@ -142,14 +162,16 @@ def candidate_steps(root: Path, data: Path, python: str = sys.executable) -> lis
                             for a in s.after)
                     and training.name in s.after]
     ordered += [s for s in readings if s not in ordered]
-    return ordered[:1] + [curve] + ordered[1:]
+    return ordered[:1] + [curve] + generated + ordered[1:]
 
 
 def main(argv=None) -> int:
     return main_of(plan, __doc__, argv, root="outputs/v3", data="data/benchmark_schema2_1.h5",
                    flags={"with_benchmark": "run the schema-2.1 benchmark's steps too, on "
                           "the same lanes: trainings and CNN scorings first, the baselines' "
-                          "scorings last"})
+                          "scorings last",
+                          "more_records": "the candidate trained on 10,000 more records of "
+                          "other units too (docs/TRAINING.md's rule), generated first"})
 
 
 if __name__ == "__main__":

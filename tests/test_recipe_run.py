@@ -56,3 +56,21 @@ def test_with_the_benchmark_the_candidates_come_before_its_long_scorings(tmp_pat
     first_baselines = names.index("baselines_fold0")
     assert all(not n.startswith(("train_", "cnn_", "val_")) for n in names[first_baselines:])
     assert names[-1] == "encoder_axis" and len(set(names)) == len(names) == len(alone) + 27
+
+
+def test_more_records_are_generated_of_other_units_and_trained_on_beside_the_first(tmp_path):
+    plan = load_benchmark("recipe_run")
+    plain = [s.name for s in plan.plan(tmp_path / "v3", tmp_path / "d.h5")]
+    steps = plan.plan(tmp_path / "v3", tmp_path / "d.h5", more_records=True)
+    names = [s.name for s in steps]
+    assert set(names) - set(plain) == {"generate_more", "train_more", "val_more"}
+    by_name = {s.name: s for s in steps}
+    generate = by_name["generate_more"]
+    assert "dataset.seed=2027" in generate.command and generate.done == plan.MORE
+    assert names.index("generate_more") == names.index("learning_curve") + 1
+    train = by_name["train_more"]
+    assert train.after == ("generate_more",)
+    assert f"+data.extra_train_paths=[{plan.MORE}]" in train.command
+    assert "data.split.fold=0" in train.command  # validated on fold 0's units, as the rest
+    assert by_name["val_more"].after == ("train_more",)
+    assert "val_more" in by_name["choice"].after
