@@ -560,3 +560,28 @@ def test_a_run_read_against_each_records_stored_reference(schema2_dataset, tmp_p
                                                 "data.record_spectrum"):
         train.train(compose_train(schema2_dataset, "data.split.by=unit",
                                   "data.healthy_reference=stored"), tmp_path / "bad")
+
+
+@pytest.mark.slow
+def test_the_loader_cost_benchmark_times_both_sides_of_each_saving(schema2_dataset, capsys):
+    import re
+
+    from datasets.measurement import measure_file
+    from datasets.store import load_arrays
+    from tests.conftest import load_benchmark
+
+    script = load_benchmark("loader_cost")
+    overrides = [f"data.paths=[{schema2_dataset}]", "data.measured=true",
+                 "data.cache_measured=true", "data.noise_on=reference", "data.snr_db=10",
+                 "data.eval_snr_db=10", "data.split.by=unit", "data.batch_size=2",
+                 "model=wdcnn_small"]
+    assert script.main(["--records", "2", "--repeats", "1", *overrides]) == 1  # no cache yet
+    assert "no current measurement cache" in capsys.readouterr().err
+    measure_file(load_arrays(schema2_dataset, references=True), schema2_dataset)
+    assert script.main(["--records", "2", "--repeats", "1", *overrides]) == 0
+    out = capsys.readouterr().out
+    number = r"[\d.]+"
+    assert re.search(rf"validation pass: +afresh +{number} +replayed +{number}", out)
+    assert re.search(rf"first read: +encoder +{number} +cache +{number} +ratio +{number}", out)
+    share = re.search(r"preparing's share ([\d.]+)", out)
+    assert share and 0 < float(share.group(1)) < 1
