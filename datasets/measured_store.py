@@ -20,15 +20,24 @@ import numpy as np
 
 from .measurement import FileEncoder, _read_entry, cache_folder, measurement_key
 
-_ENTRIES: dict = {}  # resolved path -> the entry's path, or None (absent, stale)
-_ARRAYS: dict = {}   # (resolved path, name) -> (n, samples) float64, or None
+_ENTRIES: dict = {}  # the file's version -> the entry's path, or None (absent, stale)
+_ARRAYS: dict = {}   # (the file's version, name) -> (n, samples) float64, or None
 
 
-def _entry(path: Path, encoder: FileEncoder) -> Path | None:
-    if path not in _ENTRIES:
+def _version(path) -> tuple:
+    """The file as it is now: its resolved path, modification time and size, so that a
+    file changed while the process runs is looked up again, not served from memory."""
+    path = Path(path).resolve()
+    stat = path.stat()
+    return str(path), stat.st_mtime_ns, stat.st_size
+
+
+def _entry(version: tuple, encoder: FileEncoder) -> Path | None:
+    if version not in _ENTRIES:
+        path = Path(version[0])
         entry = cache_folder(path) / f"{measurement_key(path, encoder)}.npz"
-        _ENTRIES[path] = entry if entry.exists() else None
-    return _ENTRIES[path]
+        _ENTRIES[version] = entry if entry.exists() else None
+    return _ENTRIES[version]
 
 
 def cached_measured(path, encoder: FileEncoder, name: str) -> np.ndarray | None:
@@ -49,17 +58,17 @@ def cached_measured(path, encoder: FileEncoder, name: str) -> np.ndarray | None:
 
     if name not in ("signals", "references"):
         raise ValueError(f"name = {name!r}: accepted 'signals' or 'references'")
-    path = Path(path).resolve()
-    if (path, name) not in _ARRAYS:
-        entry = _entry(path, encoder)
+    version = _version(path)
+    if (version, name) not in _ARRAYS:
+        entry = _entry(version, encoder)
         arrays = None
         if entry is not None:
-            with h5py.File(path, "r") as f:
+            with h5py.File(version[0], "r") as f:
                 shape = f[name].shape if name in f else None
             if shape is not None:
                 arrays = _read_entry(entry, {name: shape})
-        _ARRAYS[path, name] = None if arrays is None else arrays[name]
-    return _ARRAYS[path, name]
+        _ARRAYS[version, name] = None if arrays is None else arrays[name]
+    return _ARRAYS[version, name]
 
 
 def forget() -> None:

@@ -288,4 +288,14 @@ def test_a_loader_reads_its_records_from_the_files_measurement_cache_alike(
         measured_store.cached_measured(path, reading._encoders[0], "signals")
     with pytest.raises(ValueError, match="name = 'labels'"):
         measured_store.cached_measured(path, again._encoders[0], "labels")
+    # a file changed while the process runs is looked up again: its old entry no longer
+    # matches it, so nothing is served from memory
+    import os
+
+    for loader in (measuring, reading, again):
+        loader.close()
+    with h5py.File(path, "r+") as f:
+        f["signals"][0, 100] += 1e-3
+    os.utime(path, ns=(1, 2))  # another modification time, whatever the clock's grain
+    assert measured_store.cached_measured(path, again._encoders[0], "signals") is None
     measured_store.forget()
