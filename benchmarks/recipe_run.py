@@ -102,12 +102,17 @@ def candidate_steps(root: Path, data: Path, python: str = sys.executable,
                        root / "operating_invariant", INVARIANT))
     generated = []
     if more_records:
+        measured = root / "generate_more" / "measured.json"
         generated = [Step("generate_more", [python, "-m", "datasets.generate", *MORE_DATASET,
                                             "executor.workers=1", "executor.progress=false",
-                                            f"hydra.run.dir={root}/generate_more"], MORE)]
+                                            f"hydra.run.dir={root}/generate_more"], MORE),
+                     # measured once ahead, so that no training or resumption measures it
+                     Step("measure_more", [python, "-m", "datasets.measured_store", str(MORE),
+                                           "--summary", str(measured)],
+                          measured, ("generate_more",))]
         more = train("train_more", "benchmark_schema2_1", root / "more",
                      ["data.split.fold=0", f"+data.extra_train_paths=[{MORE}]"])
-        steps.insert(1, dataclasses.replace(more, after=("generate_more",)))
+        steps.insert(1, dataclasses.replace(more, after=("measure_more",)))
     val = root / "validation"
     steps.append(validate("val_reference", val / "reference", (trained,),
                           *first_split(reference)))

@@ -10,6 +10,10 @@ the file, the encoder's settings and the measuring source). The arrays are share
 every loader of the process (a training's train, validation and test loaders), and a
 forked DataLoader worker shares them too; an absent or stale entry just leaves the
 loader measuring, as before.
+
+``python -m datasets.measured_store FILE [FILE ...]`` makes each file's entry ahead of a
+training (what ``benchmarks/diagnosis.py --measured`` makes as it starts), so that no
+training process, nor any resumption of one, measures the file again.
 """
 
 from __future__ import annotations
@@ -75,3 +79,42 @@ def forget() -> None:
     """Drop what this process has read (the arrays and the entries' keys)."""
     _ENTRIES.clear()
     _ARRAYS.clear()
+
+
+def main(argv=None) -> int:
+    """Measure each file given and keep it in its cache (``datasets.measurement.measure_file``)."""
+    import argparse
+
+    from .measurement import measure_file
+    from .store import load_arrays
+
+    parser = argparse.ArgumentParser(description="Measure dataset files through their "
+                                     "units' encoders and keep them in their caches.")
+    parser.add_argument("files", nargs="+", type=Path)
+    parser.add_argument("--summary", type=Path, default=None,
+                        help="write where each file's measured records came from here "
+                             "(JSON), once every file is done")
+    args = parser.parse_args(argv)
+    missing = [str(p) for p in args.files if not p.is_file()]
+    if missing:
+        parser.exit(2, f"measured_store: error: {', '.join(missing)}: no such file\n")
+    sources = {}
+    for path in args.files:
+        try:
+            sources[str(path)] = measure_file(load_arrays(path, references=True), path)
+        except ValueError as err:
+            parser.exit(2, f"measured_store: error: {err}\n")
+        print(f"{path}: {sources[str(path)]}", flush=True)
+    if args.summary is not None:  # written whole or not at all: a step's done file
+        import json
+        import os
+
+        args.summary.parent.mkdir(parents=True, exist_ok=True)
+        part = args.summary.with_name(args.summary.name + ".part")
+        part.write_text(json.dumps(sources, indent=1) + "\n")
+        os.replace(part, args.summary)
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -63,13 +63,17 @@ def test_more_records_are_generated_of_other_units_and_trained_on_beside_the_fir
     plain = [s.name for s in plan.plan(tmp_path / "v3", tmp_path / "d.h5")]
     steps = plan.plan(tmp_path / "v3", tmp_path / "d.h5", more_records=True)
     names = [s.name for s in steps]
-    assert set(names) - set(plain) == {"generate_more", "train_more", "val_more"}
+    assert set(names) - set(plain) == {"generate_more", "measure_more", "train_more",
+                                       "val_more"}
     by_name = {s.name: s for s in steps}
     generate = by_name["generate_more"]
     assert "dataset.seed=2027" in generate.command and generate.done == plan.MORE
     assert names.index("generate_more") == names.index("learning_curve") + 1
+    measure = by_name["measure_more"]  # once, ahead of the training and its resumptions
+    assert measure.after == ("generate_more",) and str(plan.MORE) in measure.command
+    assert measure.command[measure.command.index("--summary") + 1] == str(measure.done)
     train = by_name["train_more"]
-    assert train.after == ("generate_more",)
+    assert train.after == ("measure_more",)
     assert f"+data.extra_train_paths=[{plan.MORE}]" in train.command
     assert "data.split.fold=0" in train.command  # validated on fold 0's units, as the rest
     assert by_name["val_more"].after == ("train_more",)

@@ -299,3 +299,33 @@ def test_a_loader_reads_its_records_from_the_files_measurement_cache_alike(
     os.utime(path, ns=(1, 2))  # another modification time, whatever the clock's grain
     assert measured_store.cached_measured(path, again._encoders[0], "signals") is None
     measured_store.forget()
+
+
+def test_the_measured_store_command_makes_the_entry_a_loader_then_reads(
+        tiny_dataset, tmp_path, capsys):
+    import shutil
+
+    from datasets import measured_store
+    from datasets.measurement import cache_folder
+
+    path = tmp_path / "d.h5"
+    shutil.copy(tiny_dataset, path)
+    assert measured_store.main([str(path)]) == 0
+    assert "measured, cached in" in capsys.readouterr().out
+    assert len(list(cache_folder(path).glob("*.npz"))) == 1
+    summary = tmp_path / "out" / "measured.json"
+    # made already: read, not measured again
+    assert measured_store.main([str(path), "--summary", str(summary)]) == 0
+    assert capsys.readouterr().out.startswith(f"{path}: read ")
+    import json
+
+    assert json.loads(summary.read_text())[str(path)].startswith("read ")
+    measured_store.forget()
+    encoder = FileEncoder.of_file(path)
+    stored = measured_store.cached_measured(path, encoder, "signals")
+    served = IASDataset(path, measure=True).measured(3)[1]
+    np.testing.assert_array_equal(stored[3], served)
+    with pytest.raises(SystemExit) as stop:
+        measured_store.main([str(tmp_path / "none.h5")])
+    assert stop.value.code == 2 and "none.h5: no such file" in capsys.readouterr().err
+    measured_store.forget()
