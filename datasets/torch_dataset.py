@@ -302,6 +302,13 @@ class IASDataset(torch.utils.data.Dataset):
                                  "(made with dataset.reference=false, or before schema 2); "
                                  "accepted files with references")
         self._encoders = [FileEncoder.of_file(p) for p in self.paths] if measure else None
+        if measure and cache_measured and self.records.size:
+            # read here, in the process that makes the DataLoader, so that its forked
+            # workers share the arrays instead of each reading them again every epoch
+            for path, encoder in zip(self.paths, self._encoders, strict=True):
+                for name in ("signals", "references") if pre.stored_reference \
+                        else ("signals",):
+                    cached_measured(path, encoder, name)
         self.noise_floor = noise_floor
         self._noise_power = {}  # record id -> the floor's power at its condition
         if noise_floor is not None and self.records.size:
