@@ -159,13 +159,12 @@ def candidate_steps(root: Path, data: Path, python: str = sys.executable,
                  root / "learning_curve" / "learning_curve.json", (trained,))
     trainings = [s for s in steps if s.name.startswith("train_")]
     readings = [s for s in steps if s not in trainings]
-    ordered = []
-    for training in trainings:
+    ordered, trained_names = [], set()
+    for training in trainings:  # then each reading whose last named training this is
         ordered.append(training)
-        ordered += [s for s in readings if s not in ordered and s.after
-                    and all(isinstance(a, Path) or a in {t.name for t in ordered}
-                            for a in s.after)
-                    and training.name in s.after]
+        trained_names.add(training.name)
+        ordered += [s for s in readings if s not in ordered and training.name in s.after
+                    and {a for a in s.after if isinstance(a, str)} <= trained_names]
     ordered += [s for s in readings if s not in ordered]
     return ordered[:1] + [curve] + generated + ordered[1:]
 

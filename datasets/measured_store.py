@@ -71,6 +71,8 @@ def cached_measured(path, encoder: FileEncoder, name: str) -> np.ndarray | None:
                 shape = f[name].shape if name in f else None
             if shape is not None:
                 arrays = _read_entry(entry, {name: shape})
+        if arrays is not None:  # shared by every loader: no reader may write into it
+            arrays[name].setflags(write=False)
         _ARRAYS[version, name] = None if arrays is None else arrays[name]
     return _ARRAYS[version, name]
 
