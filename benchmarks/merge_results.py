@@ -1,10 +1,12 @@
 """One table and figure from the rows of several ``benchmarks/diagnosis.py`` runs.
 
-``python benchmarks/merge_results.py --out DIR RUN/results.json[:METHOD,...] ...``
+``python benchmarks/merge_results.py --out DIR RUN/results.json[:METHOD[=NAME],...] ...``
 
 For methods run apart on the same test split: the CNN on one machine, the
 baselines on another, or the baselines again with other options. Each file
-gives its rows of the named methods (all of them without ``:``), in order.
+gives its rows of the named methods (all of them without ``:``), in order;
+``METHOD=NAME`` gives its rows another method's name in the table (two recipes of
+the CNN side by side: ``cnn=cnn_reference``).
 Writes ``results.md``, ``results.json`` and ``accuracy_vs_snr.png`` into
 ``--out``, as ``diagnosis.py`` does; each row keeps its run's ``provenance``.
 Refused, before anything is written: a row (split, method, SNR) given twice, a
@@ -30,12 +32,14 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 import numpy as np  # noqa: E402
 
+from benchmarks.support.adapted import is_cnn_row  # noqa: E402
 from benchmarks.support.report import figure, table  # noqa: E402
 from models.metrics import mcnemar_exact  # noqa: E402
 
 
 def merged_rows(sources) -> list[dict]:
-    """The rows of ``(path, methods or None)`` pairs, checked to share their test splits.
+    """The rows of ``(path, methods or None)`` pairs, checked to share their test splits;
+    ``methods``: each method taken and the name its rows take (itself, or another).
 
     Raises
     ------
@@ -53,6 +57,8 @@ def merged_rows(sources) -> list[dict]:
         for r in file_rows:
             if methods is not None and r["method"] not in methods:
                 continue
+            named = methods[r["method"]] if methods is not None else r["method"]
+            r = {**r, "method": named, "_method": r["method"]}
             key = (r["split"], r["method"], r["snr_db"])
             if key in seen:
                 raise ValueError(f"{path}: the row {key} is given twice; name the methods "
@@ -96,8 +102,10 @@ def merged_predictions(sources, rows) -> dict | None:
         for r in rows:
             if r["_from"] != path:
                 continue
-            prefix = f"{r['split']}/{r['method']}/{r['snr_db']:g}/"
-            merged.update({k: v for k, v in held.items() if k.startswith(prefix)})
+            prefix = f"{r['split']}/{r['_method']}/{r['snr_db']:g}/"
+            named = f"{r['split']}/{r['method']}/{r['snr_db']:g}/"
+            merged.update({named + k[len(prefix):]: v for k, v in held.items()
+                           if k.startswith(prefix)})
     return merged
 
 
@@ -109,11 +117,10 @@ def paired_again(rows, predictions) -> None:
         kinds = predictions.get(f"{r['split']}/{r['method']}/{r['snr_db']:g}/kinds")
         return None if truth is None or kinds is None else np.all(kinds == truth, axis=1)
 
-    cnn_rows = ("cnn", "cnn_adapted")  # the CNN's own and its label-free adaptation
     for row in rows:
-        others = [r for r in rows if r["method"] not in cnn_rows and r["split"] == row["split"]
-                  and r["snr_db"] == row["snr_db"]]
-        if row["method"] not in cnn_rows or not others:
+        others = [r for r in rows if not is_cnn_row(r["method"])
+                  and r["split"] == row["split"] and r["snr_db"] == row["snr_db"]]
+        if not is_cnn_row(row["method"]) or not others:
             continue
         best = max(others, key=lambda r: r["exact_match"])
         a, b = right(row), right(best)
@@ -122,16 +129,20 @@ def paired_again(rows, predictions) -> None:
                              **mcnemar_exact(a, b)}
 
 
-def parse_source(text: str) -> tuple[str, set | None]:
-    """``FILE`` or ``FILE:METHOD,...`` -> (file, methods or None)."""
+def parse_source(text: str) -> tuple[str, dict | None]:
+    """``FILE`` or ``FILE:METHOD[=NAME],...`` -> (file, {method: its name here} or None)."""
     path, _, methods = text.partition(":")
-    return path, (set(methods.split(",")) if methods else None)
+    if not methods:
+        return path, None
+    named = [m.partition("=") for m in methods.split(",")]
+    return path, {method: name or method for method, _, name in named}
 
 
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("sources", nargs="+", metavar="FILE[:METHOD,...]",
-                        help="results.json of a diagnosis.py run, and the methods to take")
+    parser.add_argument("sources", nargs="+", metavar="FILE[:METHOD[=NAME],...]",
+                        help="results.json of a diagnosis.py run, the methods to take and "
+                             "the names they take here")
     parser.add_argument("--out", required=True, help="directory of the merged table")
     args = parser.parse_args(argv)
     sources = [parse_source(s) for s in args.sources]
@@ -146,7 +157,7 @@ def main(argv=None) -> int:
     if predictions is not None:
         paired_again(rows, predictions)
     for r in rows:
-        del r["_from"]
+        del r["_from"], r["_method"]
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     if predictions is not None:

@@ -24,6 +24,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from benchmarks.schema2_1_run import BY_UNIT, READING  # noqa: E402
 from benchmarks.support.steps import Step, main_of  # noqa: E402
+from benchmarks.v3_run import MORE, OVERLAY, more_steps  # noqa: E402
 
 REFERENCE = Path("outputs/benchmark_schema2_1")
 """Where benchmarks/schema2_1_run.py trains the reference recipe."""
@@ -34,7 +35,10 @@ CANDIDATES = {
     "paired": ["data.reference_channel=true"],
     "plateau": ["optimizer.scheduler=plateau",
                 "+optimizer.plateau={factor:0.5,patience:3,min_lr:1.0e-5}",
-                "trainer.max_epochs=120", "trainer.patience=null"],
+                # the reference's backstop kept (12 epochs without a better validation
+                # loss): set after its run had gone 10 epochs past its best, at epoch 8,
+                # the loss rising while the rate fell (docs/TRAINING.md)
+                "trainer.max_epochs=120", "trainer.patience=12"],
     "val_snrs": ["data.val_snr_db=[null,10.0,0.0,-5.0,-10.0,-20.0]"],
     "averaged": ["+data.reference_runs=3"],
     # added after the reference's own validation curve (fold 0): its validation loss is
@@ -44,30 +48,31 @@ CANDIDATES = {
 }
 #: The speed-invariant levels, on the split by operating condition.
 INVARIANT = ["data.scalars=[log_rms_re_reference,load_torque]"]
-#: More records (docs/TRAINING.md's rule, ``--more-records``): 10,000 of another unit
-#: population, so that none is a validation or test unit of the first file.
-MORE = Path("data/benchmark_schema2_1_more.h5")
-MORE_DATASET = ["dataset=benchmark_schema2_1", "dataset.seed=2027",
-                "dataset.name=benchmark_schema2_1_more"]
-
-
 def plan(root: Path, data: Path, python: str = sys.executable,
          with_benchmark: bool = False, more_records: bool = False) -> list[Step]:
-    """The candidates' steps; ``with_benchmark``: the schema-2.1 benchmark's too, on the
-    same lanes: its fold-0 training and scoring first (the candidates' reference), then the
-    candidates, its other trainings and CNN scorings, and last the baselines' long
-    scorings, what joins them and the encoder axis. ``more_records``: the candidate
-    trained on 10,000 more records too (:data:`MORE`), their generation on one lane right
-    after the learning curve that called for them."""
+    """The candidates' steps; ``with_benchmark``: the benchmark's too, on the same lanes
+    (once the recipe of record's overlay is written, ``benchmarks/v3_run.py``'s run of
+    record; before, the schema-2.1 run's): its fold-0 training and scoring first (the
+    candidates' reference), then the candidates, its other trainings and CNN scorings,
+    and last the baselines' long scorings, what joins them and the encoder axis.
+    ``more_records``: the candidate trained on 10,000 more records too (:data:`MORE`),
+    their generation on one lane right after the learning curve that called for them."""
     steps = candidate_steps(root, data, python, more_records)
     if not with_benchmark:
         return steps
-    from benchmarks.schema2_1_run import plan as benchmark_plan
+    if OVERLAY.is_file():
+        from benchmarks.v3_run import plan as benchmark_plan
+    else:
+        from benchmarks.schema2_1_run import plan as benchmark_plan
 
-    benchmark = benchmark_plan(REFERENCE, data, python)
+    names = {s.name for s in steps}  # the records' steps, where both plans hold them
+    benchmark = [s for s in benchmark_plan(REFERENCE, data, python) if s.name not in names] \
+        if not OVERLAY.is_file() else \
+        [s for s in benchmark_plan(Path("outputs/benchmark_v3"), data, python)
+         if s.name not in names]
     first = [s for s in benchmark if s.name in ("generate", "train_fold0", "cnn_fold0")]
-    late = [s for s in benchmark
-            if s.name.startswith(("baselines_", "merge_", "spread", "encoder_axis"))]
+    late = [s for s in benchmark if s.name.startswith(
+        ("baselines_", "merge_", "spread", "encoder_axis", "record_"))]
     return first + steps + [s for s in benchmark if s not in first + late] + late
 
 
@@ -102,14 +107,7 @@ def candidate_steps(root: Path, data: Path, python: str = sys.executable,
                        root / "operating_invariant", INVARIANT))
     generated = []
     if more_records:
-        measured = root / "generate_more" / "measured.json"
-        generated = [Step("generate_more", [python, "-m", "datasets.generate", *MORE_DATASET,
-                                            "executor.workers=1", "executor.progress=false",
-                                            f"hydra.run.dir={root}/generate_more"], MORE),
-                     # measured once ahead, so that no training or resumption measures it
-                     Step("measure_more", [python, "-m", "datasets.measured_store", str(MORE),
-                                           "--summary", str(measured)],
-                          measured, ("generate_more",))]
+        generated = more_steps(root, python)
         more = train("train_more", "benchmark_schema2_1", root / "more",
                      ["data.split.fold=0", f"+data.extra_train_paths=[{MORE}]"])
         steps.insert(1, dataclasses.replace(more, after=("measure_more",)))

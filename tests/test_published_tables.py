@@ -13,6 +13,7 @@ from pathlib import Path
 
 import pytest
 
+from benchmarks.support.adapted import is_cnn_row
 from tests.conftest import load_benchmark
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -74,7 +75,7 @@ def test_every_row_names_its_commit_and_what_it_scored():
             if not {"seeds", "runs"} & set(block):  # diagnosis.py (and merge_results.py)
                 assert isinstance(block["checkpoints"], dict), where
                 assert isinstance(block["splits"], dict), where
-                assert row["method"] == "cnn" or not block["checkpoints"], where
+                assert is_cnn_row(row["method"]) or not block["checkpoints"], where
 
 
 def test_the_hashes_are_those_of_the_published_files():

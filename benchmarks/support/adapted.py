@@ -76,6 +76,13 @@ def runs_of(method) -> int:
 CNN_ROWS = ("cnn", "cnn_adapted")
 
 
+def is_cnn_row(method: str) -> bool:
+    """Whether a row is a CNN's: one of :data:`CNN_ROWS`, or another recipe's named
+    ``cnn_...`` where runs are joined (``merge_results.py``'s ``cnn=cnn_reference``);
+    each is paired against the strongest row that is not."""
+    return method in CNN_ROWS or method.startswith("cnn_")
+
+
 def adapted_row(cnn, row, records, data, val, val_scores, test, snr, args, label, power,
                 right, predictions) -> dict:
     """The ``cnn_adapted`` row beside the CNN's ``row`` at one SNR: its scores of the test

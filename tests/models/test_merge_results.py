@@ -110,3 +110,41 @@ def test_runs_apart_are_paired_record_by_record_against_the_strongest(tmp_path):
     with pytest.raises(SystemExit):
         merge.main([a, b, "--out", str(tmp_path / "refused")])
     assert not (tmp_path / "refused").exists()
+
+
+def test_two_recipes_of_the_cnn_sit_side_by_side_each_paired_against_a_baseline(tmp_path):
+    """``FILE:cnn=cnn_reference`` renames a run's CNN rows and their decisions; the
+    renamed row is a CNN's, paired against the strongest baseline, not against the
+    other CNN."""
+    merge = load_benchmark("merge_results")
+    for d in "abc":
+        (tmp_path / d).mkdir()
+    truth = np.zeros((10, 6), bool)
+    truth[:, 0] = True
+    cnn, reference, envelope = truth.copy(), truth.copy(), truth.copy()
+    reference[:1, 0] = False            # the reference recipe misses record 0 alone
+    envelope[:6, 0] = False             # the envelope misses 0-5
+    runs = {"a": ("cnn", cnn, 1.0), "b": ("cnn", reference, 0.9),
+            "c": ("envelope", envelope, 0.4)}
+    paths = {}
+    for d, (method, decided, exact) in runs.items():
+        paths[d] = _write(tmp_path / d / "results.json",
+                          [_row(method, 0.0, n_test=10, exact=exact)])
+        _predictions(Path(paths[d]), "record", [method], np.arange(10), truth,
+                     {method: decided})
+    out = tmp_path / "merged"
+    assert merge.main([paths["a"], f"{paths['b']}:cnn=cnn_reference", paths["c"],
+                       "--out", str(out)]) == 0
+    rows = {r["method"]: r for r in json.loads((out / "results.json").read_text())}
+    assert list(rows) == ["cnn", "cnn_reference", "envelope"]
+    assert rows["cnn"]["paired"]["against"] == "envelope"
+    assert (rows["cnn"]["paired"]["a_only"], rows["cnn"]["paired"]["b_only"]) == (6, 0)
+    assert rows["cnn_reference"]["paired"]["against"] == "envelope"
+    assert (rows["cnn_reference"]["paired"]["a_only"],
+            rows["cnn_reference"]["paired"]["b_only"]) == (5, 0)
+    with np.load(out / "predictions.npz") as saved:
+        assert np.array_equal(saved["record/cnn_reference/0/kinds"], reference)
+        assert np.array_equal(saved["record/cnn/0/kinds"], cnn)
+    # the same name given to two files' rows: refused
+    with pytest.raises(SystemExit):
+        merge.main([paths["a"], f"{paths['b']}:cnn", "--out", str(tmp_path / "twice")])

@@ -381,3 +381,34 @@ def test_a_dataset_row_is_read_as_the_network_was_trained(capsys, cnn_runs,
     assert report["ias"] == "as given"
     np.testing.assert_allclose(report["per_window"]["probabilities"],
                                served["measured", False][None], rtol=1e-5, atol=1e-7)
+
+
+def test_a_published_network_reads_a_row_as_its_run_does(capsys, cnn_runs,
+                                                         schema2_dataset,  # noqa: F811
+                                                         tmp_path):
+    """benchmarks/publish_run.py: the network without its training state, beside the
+    split and metrics of its run, reads a dataset row to the same probabilities."""
+    from tests.conftest import load_benchmark
+
+    publish = load_benchmark("publish_run")
+    run_dir = cnn_runs["measured"].parent.parent
+    dest = tmp_path / "published"
+    assert publish.main([str(run_dir), str(dest)]) == 0
+    state = load_checkpoint(dest / "checkpoints" / "best.pt")
+    assert "optimizer" not in state and state["config"] == load_checkpoint(
+        cnn_runs["measured"])["config"]
+    assert (dest / "splits.json").read_bytes() == (run_dir / "splits.json").read_bytes()
+    capsys.readouterr()
+    reports = []
+    for checkpoint in (cnn_runs["measured"], dest / "checkpoints" / "best.pt"):
+        code, out, _ = run(capsys, schema2_dataset, "--row", 5, "--checkpoint", checkpoint,
+                           "--device", "cpu", "--json")
+        assert code == 0
+        reports.append(json.loads(out)["per_window"]["probabilities"])
+    np.testing.assert_array_equal(reports[0], reports[1])
+    # a run that has not finished: refused by name, nothing written
+    (tmp_path / "unfinished" / "checkpoints").mkdir(parents=True)
+    with pytest.raises(SystemExit):
+        publish.main([str(tmp_path / "unfinished"), str(tmp_path / "none")])
+    assert "checkpoints/best.pt" in capsys.readouterr().err
+    assert not (tmp_path / "none").exists()
