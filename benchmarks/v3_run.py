@@ -17,7 +17,9 @@ definition's reference recipe and its baselines:
   so that the rows' sha256 are the committed files';
 - per split, one table of the three (``merge_results.py``: the recipe of record's
   ``cnn``, the reference recipe's as ``cnn_reference``, the baselines), each CNN row
-  paired against the strongest baseline; the folds' mean and spread
+  paired against the strongest baseline; above the training speeds, the label-free
+  adaptation at the test speed beside it (``cnn_adapted``, a row apart from the
+  record's); the folds' mean and spread
   (``seed_spread.py --over folds``); the encoder axis on fold 0 (the recipe of record
   and both tree baselines). These land in ``docs/benchmark/v3/``.
 
@@ -103,7 +105,8 @@ def record_steps(root: Path, data: Path, python: str = sys.executable,
         out = published / split
         return Step(f"record_{split}", [
             python, "benchmarks/merge_results.py", "--out", str(out),
-            f"{root / f'{split}_cnn' / 'results.json'}:cnn",
+            f"{root / f'{split}_cnn' / 'results.json'}:"
+            + ("cnn,cnn_adapted" if split == "operating" else "cnn"),
             f"{reference / f'{split}_cnn' / 'results.json'}:cnn=cnn_reference",
             str(reference / f"{split}_baselines" / "results.json")],
             out / "results.md", (f"cnn_v3_{split}", cnn_step, baselines_step))
@@ -114,8 +117,10 @@ def record_steps(root: Path, data: Path, python: str = sys.executable,
         trainings += [train(split, RECIPE, f"data.split.fold={k}"), publish(split),
                       score(split, *BY_UNIT, "--fold", str(k), "--no-operating-split")]
         joins.append(join(split, f"cnn_fold{k}", f"baselines_fold{k}"))
+    # above the training speeds, beside the record's row, the label-free adaptation a
+    # user can make at a new speed (``cnn_adapted``: from the healthy runs there)
     trainings += [train("operating", RECIPE_OPERATING), publish("operating"),
-                  score("operating", "--operating-split-only")]
+                  score("operating", "--operating-split-only", "--cnn-adapt-healthy")]
     joins.append(join("operating", "cnn_operating", "baselines_operating"))
     joins += [
         Step("record_spread", [python, "benchmarks/seed_spread.py", "--over", "folds",

@@ -33,11 +33,14 @@ def test_every_split_trains_the_recipe_of_record_and_scores_its_published_networ
         checkpoint = published / f"cnn_{split}" / "checkpoints" / "best.pt"
         assert publish.done == checkpoint and str(checkpoint) in score.command
         assert score.after == (f"publish_v3_{split}",)
+        # the label-free adaptation's row, apart, where the speed is new
+        assert ("--cnn-adapt-healthy" in score.command) == (split == "operating")
         # one table of the three, each from its own run on the same test split
         join = steps[f"record_{split}"]
         assert join.command[join.command.index("--out") + 1] == str(published / split)
         sources = join.command[join.command.index("--out") + 2:]
-        assert sources == [f"{tmp_path / 'v3' / f'{split}_cnn' / 'results.json'}:cnn",
+        ours = "cnn,cnn_adapted" if split == "operating" else "cnn"
+        assert sources == [f"{tmp_path / 'v3' / f'{split}_cnn' / 'results.json'}:{ours}",
                            f"{reference / f'{split}_cnn' / 'results.json'}:cnn=cnn_reference",
                            str(reference / f"{split}_baselines" / "results.json")]
         assert set(join.after) == {f"cnn_v3_{split}", f"cnn_{split}", f"baselines_{split}"}
