@@ -22,7 +22,7 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from benchmarks.schema2_1_run import BY_UNIT, READING  # noqa: E402
+from benchmarks.schema2_1_run import BY_UNIT, PATIENCE, READING  # noqa: E402
 from benchmarks.support.steps import Step, main_of  # noqa: E402
 from benchmarks.v3_run import MORE, OVERLAY, more_steps  # noqa: E402
 
@@ -79,7 +79,9 @@ def plan(root: Path, data: Path, python: str = sys.executable,
 def candidate_steps(root: Path, data: Path, python: str = sys.executable,
                     more_records: bool = False) -> list[Step]:
     def train(name, experiment, out, changes):
+        own = any(c.startswith("trainer.patience=") for c in changes)
         return Step(name, [python, "train.py", f"experiment={experiment}", *changes,
+                           *(() if own else (PATIENCE,)),
                            "trainer.progress=false", f"hydra.run.dir={out}"],
                     out / "test_metrics.json", (), [f"trainer.resume={out}"],
                     out / "checkpoints" / "last.pt")

@@ -37,12 +37,17 @@ READING = ("--measured", "--noise-on", "vibration", "--snr", "inf", "10", "0", "
 #: How the CNN's checkpoint is read (each whole record, thresholds re-tuned at each SNR).
 CNN_READING = ("--cnn-whole", "--cnn-tune-snr", "matched")
 BY_UNIT = ("--split-by", "unit", "--fractions", "0.7", "0.1", "0.2", "--folds", "5")
+#: How long a training looks past its best epoch (docs/TRAINING.md, "What a training
+#: costs"): 6 epochs without a better validation loss, the recipe's 12 halved. In the
+#: nine fold-0 runs finished by 2026-12-25 no improvement came more than 3 epochs after
+#: the one before, so 6 stops each at the same best checkpoint, a third sooner.
+PATIENCE = "trainer.patience=6"
 
 
 def plan(root: Path, data: Path, python: str = sys.executable) -> list[Step]:
     """Every step of the run, in the order lanes take them."""
     def train(name, experiment, out, *more):
-        return Step(name, [python, "train.py", f"experiment={experiment}", *more,
+        return Step(name, [python, "train.py", f"experiment={experiment}", *more, PATIENCE,
                            "trainer.progress=false", f"hydra.run.dir={out}"],
                     out / "test_metrics.json", ("generate",),
                     [f"trainer.resume={out}"], out / "checkpoints" / "last.pt")

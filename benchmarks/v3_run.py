@@ -33,7 +33,7 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from benchmarks.schema2_1_run import BY_UNIT, CNN_READING, FOLDS, READING  # noqa: E402
+from benchmarks.schema2_1_run import BY_UNIT, CNN_READING, FOLDS, PATIENCE, READING  # noqa: E402
 from benchmarks.schema2_1_run import plan as schema2_1_plan  # noqa: E402
 from benchmarks.support.steps import Step, main_of  # noqa: E402
 
@@ -80,7 +80,7 @@ def record_steps(root: Path, data: Path, python: str = sys.executable,
     def train(split, experiment, *changes):
         out = root / f"train_{split}"
         return Step(f"train_v3_{split}", [python, "train.py", f"experiment={experiment}",
-                                          *changes, "trainer.progress=false",
+                                          *changes, PATIENCE, "trainer.progress=false",
                                           f"hydra.run.dir={out}"],
                     out / "test_metrics.json", before, [f"trainer.resume={out}"],
                     out / "checkpoints" / "last.pt")

@@ -14,7 +14,10 @@ def test_each_candidate_is_the_reference_with_one_change_read_on_validation(tmp_
     for name, changes in plan.CANDIDATES.items():
         command = steps[f"train_{name}"].command[1:]
         assert command[:3] == reference and command[3:3 + len(changes)] == changes
-        assert command[3 + len(changes):] == ["trainer.progress=false",
+        # each looks 6 epochs past its best, unless its change is how long it looks
+        own = [c for c in changes if c.startswith("trainer.patience=")]
+        assert command[3 + len(changes):] == [*([] if own else ["trainer.patience=6"]),
+                                             "trainer.progress=false",
                                              f"hydra.run.dir={tmp_path / 'v3' / name}"]
     scorings = [s for s in steps.values() if "benchmarks/diagnosis.py" in s.command]
     assert len(scorings) == len(plan.CANDIDATES) + 5
