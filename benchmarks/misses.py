@@ -15,6 +15,11 @@ in; for each distributed kind, the share missed by waviness order and the
 median amplitude [um] of the missed and of the found ones; for each localized
 kind, the median width, depth and contribution of the missed and of the
 found spalls. ``--out`` also writes the figures as JSON.
+
+``--predictions RUN/predictions.npz`` reads the decisions a ``benchmarks/diagnosis.py``
+run made instead (its ``--method``, each SNR it scored, on the records it scored:
+validation with ``--on-validation``), so that any run of any definition is read
+as it was scored, without scoring it again; ``--checkpoint`` is not needed then.
 """
 
 from __future__ import annotations
@@ -32,6 +37,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from benchmarks.diagnosis import checkpoint_splits, noisy  # noqa: E402
 from datasets.noise_floor import NOISE_ON, NoiseFloor  # noqa: E402
+import sim  # noqa: E402
 from sim import FAULT_KINDS  # noqa: E402
 
 DISTRIBUTED = [k for k, kind in enumerate(FAULT_KINDS) if kind.startswith("distributed")]
@@ -41,14 +47,45 @@ RACES = [k for k in DISTRIBUTED if FAULT_KINDS[k] != "distributed_ball"]
 LABELS = ("order", "amplitude", "width", "depth", "contributions")
 
 
-def misses(truth, predicted, labels) -> dict:
+#: The bins of a waviness's strongest line [Hz] (``by_line_hz``): the speed loop's and the
+#: load's wander fills the IAS below about 20 Hz (4 x the loop's bandwidth, the noise
+#: axis's cut), where a line is hidden under it.
+LINE_BINS_HZ = (0.0, 10.0, 15.0, 20.0, 25.0, 30.0, 40.0, math.inf)
+
+
+def strongest_line_hz(case, kind: str, order: int, input_rpm: float) -> float:
+    """The frequency [Hz] in the carrier frame of the line a waviness of ``order`` lobes
+    excites most on ``case``'s bearing at ``input_rpm``, by docs/MODEL.md's "Where a
+    waviness shows": the ball pass ``l BPFI`` for an inner race, ``|l BPFI - N f_p|`` for
+    an outer race (``f_p`` the planet's rotation seen from the carrier), with ``l`` the
+    one that makes the load zone's harmonic ``|l Z - N|`` smallest; ``N f_b`` (the ball's
+    spin) for a ball.
+    """
+    import sim
+
+    freqs = sim.characteristic_frequencies(case.gearbox, case.bearing,
+                                           sim.Operating(input_speed_rpm=float(input_rpm)))
+    part = kind.split("_", 1)[1]
+    if part == "ball":
+        return order * freqs.ball_spin
+    balls = case.bearing.n_balls
+    first = 0 if part == "outer" else 1
+    ball_pass = min(range(first, first + 4), key=lambda l: (abs(l * balls - order), l))
+    if part == "inner":
+        return ball_pass * freqs.bpfi
+    return abs(ball_pass * freqs.bpfi - order * freqs.planet_relative)
+
+
+def misses(truth, predicted, labels, line_hz=None) -> dict:
     """Errors of predicted kinds against the truth, (n, 6) bool each.
 
     ``labels`` maps each name of :data:`LABELS` to the records' (n, 6) array
     of that label (``datasets``' schema: NaN where a kind is absent or does
     not have it): the waviness ``order`` and ``amplitude`` [m] of the
     distributed faults, the spalls' ``width`` and ``depth`` [m], and every
-    fault's ``contributions``. Returns the exact match, ``race_only`` (records
+    fault's ``contributions``; ``line_hz`` (n, 6), optional, the frequency [Hz] of each
+    waviness's strongest line (:func:`strongest_line_hz`), NaN elsewhere. Returns the
+    exact match, ``race_only`` (records
     wrong through race wavinesses alone) and, per kind, ``faults``,
     ``missed``, ``missed_beside`` ({other kind: [missed, faults]} over the
     records that also hold that kind), ``false_alarms`` and
@@ -86,6 +123,12 @@ def misses(truth, predicted, labels) -> dict:
             row["by_order"] = {int(o): [int((missed & (orders == o)).sum()),
                                         int((truth[:, k] & (orders == o)).sum())]
                                for o in np.unique(orders[truth[:, k] & np.isfinite(orders)])}
+        if k in DISTRIBUTED and line_hz is not None:
+            hz = np.asarray(line_hz, float)[:, k]
+            row["by_line_hz"] = {
+                f"{lo:g}-{hi:g}": [int((missed & (hz >= lo) & (hz < hi)).sum()),
+                                   int((truth[:, k] & (hz >= lo) & (hz < hi)).sum())]
+                for lo, hi in zip(LINE_BINS_HZ[:-1], LINE_BINS_HZ[1:])}
         out["per_kind"][kind] = row
     return out
 
@@ -124,6 +167,9 @@ def report(result: dict, snr_db: float) -> str:
                                                      in row["by_order"].items())
                      + "; amplitude missed " + _um(row["missed_amplitude"]) + ", found "
                      + _um(row["found_amplitude"]))
+            if "by_line_hz" in row:
+                line += ("; missed by its strongest line [Hz] " + " ".join(
+                    f"{b}:{m}/{n}" for b, (m, n) in row["by_line_hz"].items() if n))
         elif "missed_width" in row and row["missed"]:
             line += ("; missed " + _spall(row, "missed") + ", found " + _spall(row, "found"))
         beside = {other: f"{m}/{n}" for other, (m, n) in row["missed_beside"].items() if m}
@@ -191,10 +237,69 @@ def write_json(path: Path | None, payload: dict) -> None:
         path.write_text(json.dumps(payload, indent=1))
 
 
+def from_predictions(path: Path, data: str, method: str) -> dict:
+    """Each SNR's :func:`misses` of ``method``'s decisions in a ``diagnosis.py`` run's
+    ``predictions.npz`` (its split by unit, else its first), keyed by :func:`snr_key`.
+
+    Raises
+    ------
+    ValueError
+        A method the file does not hold, or records whose truth is not the file's.
+    """
+    with np.load(path) as saved:
+        held = dict(saved)
+    split = "unit" if "unit/record" in held else next(k for k in held if k.endswith(
+        "/record")).split("/")[0]
+    rows = held[f"{split}/record"].astype(np.int64)
+    order = np.argsort(rows)  # h5py reads rows in increasing order
+    with h5py.File(data, "r") as f:
+        labels = {name: f[f"labels/{name}"][np.sort(rows)] for name in LABELS}
+        truth = f["labels/kinds"][np.sort(rows)].astype(bool)
+        rpm = f["operating/input_speed_rpm"][np.sort(rows)]
+        case = sim.Case.from_dict({**json.loads(f["records/case"][0]), "faults": []})
+    line_hz = np.full(truth.shape, np.nan)
+    for k in DISTRIBUTED:
+        for i in np.flatnonzero(truth[:, k] & np.isfinite(labels["order"][:, k])):
+            line_hz[i, k] = strongest_line_hz(case, FAULT_KINDS[k],
+                                              int(labels["order"][i, k]), rpm[i])
+    if not np.array_equal(truth, held[f"{split}/truth"][order]):
+        raise ValueError(f"{path}: its records' truth is not {data}'s (accepted the "
+                         "predictions of a run on that file)")
+    prefix = f"{split}/{method}/"
+    snrs = [k[len(prefix):-len("/kinds")] for k in held
+            if k.startswith(prefix) and k.endswith("/kinds")]
+    if not snrs:
+        methods = sorted({k.split("/")[1] for k in held if k.count("/") == 3})
+        raise ValueError(f"--method {method}: {path} holds {methods}")
+    return {snr_key(float(s)): misses(truth, held[f"{prefix}{s}/kinds"][order], labels,
+                                      line_hz) for s in snrs}
+
+
 def main(argv=None) -> int:
     parser = checkpoint_parser(__doc__.splitlines()[0])
     parser.add_argument("--noise-on", choices=NOISE_ON, default="record",
                         help="what each SNR is set on, as diagnosis.py's --noise-on")
+    parser.add_argument("--predictions", type=Path, default=None,
+                        help="a diagnosis.py run's predictions.npz: its decisions read, "
+                             "nothing scored (then no --checkpoint)")
+    parser.add_argument("--method", default="cnn", help="with --predictions: whose")
+    if argv is None:
+        argv = sys.argv[1:]
+    if "--predictions" in argv:
+        args = parser.parse_args([*argv, "--checkpoint", "-"]
+                                 if "--checkpoint" not in argv else argv)
+        for name in ("data", "predictions"):
+            if not Path(getattr(args, name)).is_file():
+                parser.error(f"--{name} {getattr(args, name)}: no such file")
+        try:
+            results = from_predictions(args.predictions, args.data, args.method)
+        except (ValueError, KeyError) as err:
+            parser.error(str(err))
+        for key, result in results.items():
+            print(report(result, float(key)), flush=True)
+        write_json(args.out, {"predictions": str(args.predictions), "method": args.method,
+                              "by_snr_db": results})
+        return 0
     args = parse_checkpoint_arguments(parser, argv)
 
     from models.base import Records

@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 from tests.conftest import load_benchmark
+from tests.test_train import schema2_dataset  # noqa: F401 - a fixture
 
 
 @pytest.fixture(scope="module")
@@ -82,3 +83,66 @@ def test_missing_files_are_refused_before_any_work(bench, tmp_path, capsys):
         bench.main(["--data", str(tmp_path / "none.h5"), "--checkpoint", str(tmp_path / "x.pt")])
     err = capsys.readouterr().err
     assert "--data" in err and "none.h5: no such file" in err
+
+
+def test_a_wavinesss_strongest_line_is_one_the_trees_read(bench):
+    """docs/MODEL.md's rule: the ball pass whose load-zone harmonic |l Z - N| is least;
+    each line is one of models.classical.tree_features.waviness_lines'."""
+    import sim
+    from models.classical.tree_features import waviness_lines
+
+    case = sim.Case()
+    freqs = sim.characteristic_frequencies(case.gearbox, case.bearing,
+                                           sim.Operating(input_speed_rpm=1000.0))
+    lines = waviness_lines(case, range(6, 13))
+    for kind, part, orders in (("distributed_inner", "inner", range(6, 13)),
+                               ("distributed_outer", "outer", range(6, 13)),
+                               ("distributed_ball", "ball", (6, 8, 10, 12))):
+        for n in orders:
+            hz = bench.strongest_line_hz(case, kind, n, 1000.0)
+            assert min(abs(hz - o * freqs.carrier) for o in lines[part][n]) < 1e-6, (kind, n)
+    z = case.bearing.n_balls  # 7: order 7's outer lobes pass the load zone in step (m = 0)
+    assert bench.strongest_line_hz(case, "distributed_outer", z, 1000.0) == pytest.approx(
+        abs(freqs.bpfi - z * freqs.planet_relative))
+    assert bench.strongest_line_hz(case, "distributed_inner", 10, 1000.0) == freqs.bpfi
+    # every line scales with the speed (rigid kinematics)
+    assert bench.strongest_line_hz(case, "distributed_outer", 6, 600.0) == pytest.approx(
+        0.6 * bench.strongest_line_hz(case, "distributed_outer", 6, 1000.0))
+
+
+def test_a_runs_decisions_are_read_from_its_predictions(bench, schema2_dataset,  # noqa: F811
+                                                        tmp_path, capsys):
+    import h5py
+
+    with h5py.File(schema2_dataset, "r") as f:
+        truth = f["labels/kinds"][:].astype(bool)
+    rows = np.arange(len(truth))[::-1]  # in any order, as a run's test split
+    decided = truth[rows].copy()
+    first = np.flatnonzero(decided.any(axis=1))[0]
+    decided[first] = False  # one record called healthy: each of its faults missed
+    np.savez(tmp_path / "predictions.npz", **{
+        "unit/record": rows, "unit/truth": truth[rows], "unit/cnn/inf/kinds": decided,
+        "unit/cnn/0/kinds": truth[rows]})
+    results = bench.from_predictions(tmp_path / "predictions.npz", str(schema2_dataset),
+                                     "cnn")
+    assert set(results) == {"inf", "0"}
+    clean = results["inf"]
+    assert clean["exact_match"] == pytest.approx(1 - 1 / len(truth))
+    held = truth[rows[first]]
+    for k, kind in enumerate(bench.FAULT_KINDS):
+        row = clean["per_kind"][kind]
+        assert (row["missed"], row["faults"]) == (int(held[k]), int(truth[:, k].sum()))
+        if k in bench.DISTRIBUTED:  # every waviness in one bin of its line's frequency
+            assert sum(n for _, n in row["by_line_hz"].values()) == row["faults"]
+            assert sum(m for m, _ in row["by_line_hz"].values()) == row["missed"]
+    assert results["0"]["exact_match"] == 1.0
+    # another method, or another file's records: refused by name
+    for argv, message in ((["--method", "trees"], "holds ['cnn']"),):
+        with pytest.raises(SystemExit):
+            bench.main(["--data", str(schema2_dataset), "--predictions",
+                        str(tmp_path / "predictions.npz"), *argv])
+        assert message in capsys.readouterr().err
+    np.savez(tmp_path / "other.npz", **{"unit/record": rows, "unit/truth": ~truth[rows],
+                                        "unit/cnn/inf/kinds": decided})
+    with pytest.raises(ValueError, match="truth"):
+        bench.from_predictions(tmp_path / "other.npz", str(schema2_dataset), "cnn")
