@@ -35,9 +35,9 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
+import sim  # noqa: E402
 from benchmarks.diagnosis import checkpoint_splits, noisy  # noqa: E402
 from datasets.noise_floor import NOISE_ON, NoiseFloor  # noqa: E402
-import sim  # noqa: E402
 from sim import FAULT_KINDS  # noqa: E402
 
 DISTRIBUTED = [k for k, kind in enumerate(FAULT_KINDS) if kind.startswith("distributed")]
@@ -70,7 +70,7 @@ def strongest_line_hz(case, kind: str, order: int, input_rpm: float) -> float:
         return order * freqs.ball_spin
     balls = case.bearing.n_balls
     first = 0 if part == "outer" else 1
-    ball_pass = min(range(first, first + 4), key=lambda l: (abs(l * balls - order), l))
+    ball_pass = min(range(first, first + 4), key=lambda n: (abs(n * balls - order), n))
     if part == "inner":
         return ball_pass * freqs.bpfi
     return abs(ball_pass * freqs.bpfi - order * freqs.planet_relative)
@@ -128,7 +128,7 @@ def misses(truth, predicted, labels, line_hz=None) -> dict:
             row["by_line_hz"] = {
                 f"{lo:g}-{hi:g}": [int((missed & (hz >= lo) & (hz < hi)).sum()),
                                    int((truth[:, k] & (hz >= lo) & (hz < hi)).sum())]
-                for lo, hi in zip(LINE_BINS_HZ[:-1], LINE_BINS_HZ[1:])}
+                for lo, hi in zip(LINE_BINS_HZ[:-1], LINE_BINS_HZ[1:], strict=True)}
         out["per_kind"][kind] = row
     return out
 
