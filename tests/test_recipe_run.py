@@ -81,3 +81,32 @@ def test_more_records_are_generated_of_other_units_and_trained_on_beside_the_fir
     assert "data.split.fold=0" in train.command  # validated on fold 0's units, as the rest
     assert by_name["val_more"].after == ("train_more",)
     assert "val_more" in by_name["choice"].after
+
+
+def test_once_the_recipe_of_record_is_written_the_queue_holds_its_run_once(
+        tmp_path, monkeypatch):
+    """With configs/experiment/benchmark_v3.yaml, --with-benchmark queues the run of
+    record (benchmarks/v3_run.py) after the candidates: every step once, the records'
+    steps the candidates share not twice, its joins last."""
+    import benchmarks.v3_run as record
+
+    plan = load_benchmark("recipe_run")
+    overlay = tmp_path / "benchmark_v3.yaml"
+    overlay.write_text(f"data:\n  extra_train_paths: [{record.MORE}]\n")
+    monkeypatch.setattr(record, "OVERLAY", overlay)
+    monkeypatch.setattr(plan, "OVERLAY", overlay)
+    steps = plan.plan(tmp_path / "v3", tmp_path / "d.h5", with_benchmark=True,
+                      more_records=True)
+    names = [s.name for s in steps]
+    assert len(set(names)) == len(names)
+    assert names.count("generate_more") == 1 and "train_v3_fold0" in names
+    alone = [s.name for s in plan.plan(tmp_path / "v3", tmp_path / "d.h5",
+                                       more_records=True)]
+    assert names[3:3 + len(alone)] == alone  # the candidates first, as before
+    assert not [n for n in names if n.startswith(("merge_", "spread", "encoder_axis"))]
+    assert names[-1] == "record_encoder_axis"
+    assert names.index("record_fold0") > names.index("baselines_operating")
+    for i, name in enumerate(names):  # everything a step waits on comes before it
+        for after in steps[i].after:
+            if isinstance(after, str):
+                assert names.index(after) < i, (name, after)
