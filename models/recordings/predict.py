@@ -20,9 +20,13 @@ classifier it is, and so what the recording must be:
   condition (``--input-rpm`` [rpm], ``--load-torque`` [N m]: a ``load_torque`` scalar
   needs the torque, a simulated healthy reference both, one of its conditions) or the
   unit's own healthy IAS at that condition (``--reference FILE``: a stored healthy
-  reference). A row of a dataset file (``FILE --row N``, a :mod:`datasets` file) holds
+  reference; ``--reference FILE FILE ...``, as many healthy runs of the unit at that
+  condition as a network trained with ``data.reference_runs`` averages). A row of a
+  dataset file (``FILE --row N``, a :mod:`datasets` file) holds
   its operating condition and, where the file was made with references, its unit's
-  healthy reference: they are read from the file, and a flag given overrides the file's
+  healthy reference (and, for a network that averages several, those of the next records
+  of its unit at its condition, as it was trained): they are read from the file, and a
+  flag given overrides the file's
   value (the report says so in one line, ``overridden``). What is missing is refused
   in one line naming everything the checkpoint reads. A dataset row holds the true IAS:
   for a network trained on the IAS as the unit's encoder measures it (``train.py
@@ -375,21 +379,20 @@ def _predict_cnn(checkpoint, meta, rec, fs, options, device) -> dict:
     windows = _windows(rec.signal, n)
     references = reference_name = None
     if need["reference"]:
-        if options.get("reference") is not None:  # a dataset row measured as the recording
-            ref = read_recording(options["reference"], options.get("variable"),
-                                 measure=bool(meta["measured"]))
-            what, reference_name = "the --reference", str(options["reference"])
-        else:  # the dataset row's own
-            ref = Recording(signal=values["reference"], fs=rec.fs, shaft_hz=None,
-                            speed_source="", quantity="ias", file=rec.file,
-                            variable=rec.variable.replace("signals", "references", 1))
-            what, reference_name = "the file's reference", f"{ref.file}: {ref.variable}"
-        _ias(ref, what, fs_trained, fs)
-        if ref.signal.size < n:
-            raise InputError(f"{what} {ref.file}: {ref.signal.size} samples: accepted "
-                             f">= {n} samples ({n / fs:.4g} s), one window")
-        ref_windows = _windows(ref.signal, n)
-        references = ref_windows[np.arange(len(windows)) % len(ref_windows)]
+        runs = _healthy_runs(meta, rec, values, options)
+        per_run = []
+        for ref, what in runs:
+            _ias(ref, what, fs_trained, fs)
+            if ref.signal.size < n:
+                raise InputError(f"{what} {ref.file}: {ref.signal.size} samples: accepted "
+                                 f">= {n} samples ({n / fs:.4g} s), one window")
+            ref_windows = _windows(ref.signal, n)
+            per_run.append(ref_windows[np.arange(len(windows)) % len(ref_windows)])
+        # (windows, n) for one run; (windows, runs, n) for a network that averages several
+        references = per_run[0] if len(per_run) == 1 else np.stack(per_run, axis=1)
+        reference_name = "; ".join(
+            str(r.file) if w.startswith("the --reference") else f"{r.file}: {r.variable}"
+            for r, w in runs)
     operating = None
     if need["load_torque"]:
         operating = np.tile([np.nan if rpm is None else float(rpm), float(torque)],
@@ -425,7 +428,9 @@ def _predict_cnn(checkpoint, meta, rec, fs, options, device) -> dict:
             "from_file": [n for n in ("input_rpm", "load_torque")
                           if n in values and options.get(n) is None]},
         "reference": reference_name,
-        "overridden": {n: {"given": given if n != "reference" else str(given),
+        "reference_runs": int(pre.get("reference_runs") or 1) if need["reference"] else None,
+        "overridden": {n: {"given": given if n != "reference"
+                           else "; ".join(map(str, _reference_files(given))),
                            "file": held if n != "reference" else
                            f"{rec.file}: {rec.variable.replace('signals', 'references', 1)}"}
                        for n, (given, held) in overridden.items()},
@@ -433,6 +438,53 @@ def _predict_cnn(checkpoint, meta, rec, fs, options, device) -> dict:
         "kinds": kinds, "compound_type": class_name(class_id(present)),
         "per_window": {"probabilities": scores.tolist(),
                        "present": diagnosis.kinds.astype(int).tolist()}}
+
+
+def _reference_files(given) -> list:
+    """``--reference``'s files: none, one path, or several."""
+    if given is None:
+        return []
+    return [given] if isinstance(given, (str, Path)) else list(given)
+
+
+def _healthy_runs(meta: dict, rec, values: dict, options: dict) -> list:
+    """The healthy runs a stored-reference network reads a record against, each
+    ``(Recording, what it is)``: ``data.reference_runs`` of them (one, or several it
+    averages), the ``--reference`` files, or a dataset row's own reference and, for more,
+    those of the next records of its unit at its condition
+    (:func:`datasets.healthy_reference.reference_runs`, as the network was trained)."""
+    runs = int(meta["preprocess"].get("reference_runs") or 1)
+    measure = bool(meta["measured"])
+    files = _reference_files(options.get("reference"))
+    if files:
+        if len(files) != runs:
+            raise InputError(f"--reference: {len(files)} file(s): accepted {runs}, the "
+                             "healthy runs of the unit at the record's condition this IAS "
+                             f"CNN reads (data.reference_runs = {runs})")
+        return [(read_recording(f, options.get("variable"), measure=measure),
+                 f"the --reference {f}") for f in files]
+    variable = rec.variable.replace("signals", "references", 1)
+    own = Recording(signal=values["reference"], fs=rec.fs, shaft_hz=None, speed_source="",
+                    quantity="ias", file=rec.file, variable=variable)
+    out = [(own, "the file's reference")]
+    if runs > 1:
+        import h5py
+
+        from datasets.healthy_reference import reference_runs
+
+        with h5py.File(rec.file, "r") as f:
+            units = f["records/unit"][:]
+            conditions = np.column_stack([f["operating/input_speed_rpm"][:],
+                                          f["operating/load_torque"][:]])
+        for j in reference_runs(units, conditions, runs, rows=[options["row"]])[0][1:]:
+            other = read_recording(rec.file, options.get("variable"), int(j), reference=True,
+                                   measure=measure)
+            out.append((Recording(signal=other.reference, fs=other.fs, shaft_hz=None,
+                                  speed_source="", quantity="ias", file=rec.file,
+                                  variable=other.variable.replace("signals", "references",
+                                                                  1)),
+                        f"the file's reference of row {int(j)}"))
+    return out
 
 
 def _recording(rec, fs) -> dict:
@@ -461,7 +513,8 @@ def predict_file(path, checkpoint, *, variable=None, row=None, fs=None, device="
         For a rig classifier: :func:`models.recordings.setup.setup`'s ``shaft_hz`` [Hz],
         ``shaft_rpm`` [rpm], ``bearing``, ``balls``, ``ball_d`` [m], ``pitch_d`` [m],
         ``contact_deg`` [deg]. For an IAS CNN: ``input_rpm`` [rpm], ``load_torque``
-        [N m], ``reference`` (path of the unit's healthy IAS recording), ``record_s``
+        [N m], ``reference`` (path of the unit's healthy IAS recording, or a list of as
+        many as the network averages, ``data.reference_runs``), ``record_s``
         (the window [s], :func:`window_samples`); a dataset row's own condition and
         reference stand in for those not given. None counts as not given.
 
@@ -501,7 +554,8 @@ def predict_file(path, checkpoint, *, variable=None, row=None, fs=None, device="
     rec = read_recording(path, variable, row, reference=stored, measure=measure)
     if kind == "rig_classifier":
         return _predict_rig(checkpoint, meta, rec, fs, options)
-    return _predict_cnn(checkpoint, meta, rec, fs, {**options, "variable": variable}, device)
+    return _predict_cnn(checkpoint, meta, rec, fs, {**options, "variable": variable,
+                                                     "row": row}, device)
 
 
 def format_report(report: dict) -> str:
@@ -560,9 +614,10 @@ def _parser() -> argparse.ArgumentParser:
     ap.add_argument("--load-torque", type=float,
                     help="IAS CNN: the load torque of the operating condition [N m] "
                          "(a dataset row's own by default)")
-    ap.add_argument("--reference", help="IAS CNN: the unit's own healthy IAS recording at "
-                                        "the same condition (a stored healthy reference; "
-                                        "a dataset row's own by default)")
+    ap.add_argument("--reference", nargs="+", metavar="FILE",
+                    help="IAS CNN: the unit's own healthy IAS recording at the same "
+                         "condition (a stored healthy reference; a dataset row's own by "
+                         "default); as many as the network averages (data.reference_runs)")
     ap.add_argument("--record-s", type=float,
                     help="IAS CNN: each window diagnosed as a record [s] (default: the "
                          "network's input length)")

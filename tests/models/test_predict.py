@@ -412,3 +412,59 @@ def test_a_published_network_reads_a_row_as_its_run_does(capsys, cnn_runs,
         publish.main([str(tmp_path / "unfinished"), str(tmp_path / "none")])
     assert "checkpoints/best.pt" in capsys.readouterr().err
     assert not (tmp_path / "none").exists()
+
+
+def test_a_network_that_averages_healthy_runs_reads_as_many(capsys, schema2_dataset,  # noqa: F811
+                                                            tmp_path, torch_one_thread):
+    """A network trained with data.reference_runs=2 reads a dataset row against its own
+    reference and the next one of its unit at its condition, as it was trained
+    (Records.from_arrays(..., runs=2)); a recording of one's own against two --reference
+    files; one file is refused by name."""
+    from models.learned.cnn_diagnoser import CNNDiagnoser
+
+    run_dir = tmp_path / "averaged"
+    train.train(compose_train(schema2_dataset, "data.split.by=unit", "model=wdcnn_small",
+                              "data.length=512", "trainer.max_epochs=1",
+                              "trainer.patience=null", "+data.record_spectrum={nfft:2048,"
+                              "bins:128}", "data.healthy_reference=stored",
+                              "+data.reference_runs=2"), run_dir)
+    ckpt = run_dir / "checkpoints" / "best.pt"
+    capsys.readouterr()  # the training's own lines
+    # every record of the fixture is its own unit's: rows 5 and 6 (600 rpm, 100 N m) made
+    # one unit's, so that row 5's second run is row 6's reference
+    shared = tmp_path / "shared_unit.h5"
+    shutil.copyfile(schema2_dataset, shared)
+    row = 5
+    with h5py.File(shared, "r+") as f:
+        assert np.array_equal(f["operating/input_speed_rpm"][[5, 6]], [600.0, 600.0])
+        assert np.array_equal(f["operating/load_torque"][[5, 6]], [100.0, 100.0])
+        f["records/unit"][6] = f["records/unit"][5]
+    schema2_dataset = shared
+    arrays = load_arrays(schema2_dataset, references=True)
+    records = Records.from_arrays(arrays, rows=[row], runs=2)
+    # not vacuous: the row's second run is another record's reference
+    assert not np.array_equal(records.references[0, 0], records.references[0, 1])
+    diag = CNNDiagnoser.from_checkpoint(ckpt, device="cpu")
+    expected = diag.record_outputs(records)[0]
+    code, out, _ = run(capsys, schema2_dataset, "--row", row, "--checkpoint", ckpt,
+                       "--device", "cpu", "--record-s", "0.4", "--json")
+    assert code == 0
+    report = json.loads(out)
+    assert report["reference_runs"] == 2 and report["reference"].count(";") == 1
+    np.testing.assert_allclose(report["per_window"]["probabilities"], expected, rtol=1e-5,
+                               atol=1e-7)
+    # the same row and its two runs as files of one's own
+    fs = float(arrays["fs"])
+    np.savez(tmp_path / "row.npz", signal=arrays["signals"][row], fs=fs)
+    files = []
+    for k, run_signal in enumerate(records.references[0]):
+        files.append(tmp_path / f"healthy{k}.npz")
+        np.savez(files[-1], signal=run_signal, fs=fs)
+    code, out, _ = run(capsys, tmp_path / "row.npz", "--checkpoint", ckpt, "--device", "cpu",
+                       "--record-s", "0.4", "--reference", *files, "--json")
+    assert code == 0
+    np.testing.assert_allclose(json.loads(out)["per_window"]["probabilities"], expected,
+                               rtol=1e-5, atol=1e-7)
+    line = refused(capsys, tmp_path / "row.npz", "--checkpoint", ckpt, "--record-s", "0.4",
+                   "--reference", files[0])
+    assert "--reference: 1 file(s): accepted 2" in line and "data.reference_runs = 2" in line
