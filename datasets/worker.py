@@ -254,8 +254,11 @@ def simulate_records(resolved: dict, indices, *, max_batch: int | None = None,
             results = simulate_batch(cases, max_batch=max_batch or MAX_BATCH) if cases else []
         else:
             results = [_alone(case) for case in cases]
-    except Exception as err:
-        return [out.get(i) or _error(i, err) for i in indices]
+    except Exception:
+        # a run that cannot start (its statics, its step refused) fails the whole batched
+        # call: each run again alone, bit for bit the same, so that only the records
+        # needing that run fail
+        results = [_alone(case) for case in cases]
     elapsed = time.perf_counter() - start
     first_use = {}
     for plan in plans:
@@ -283,12 +286,13 @@ def simulate_records(resolved: dict, indices, *, max_batch: int | None = None,
 
 
 def _alone(case):
-    """One run through the single-record kernel: its result, or its SimulationError."""
+    """One run through the single-record kernel: its result, or the error it raised (a
+    SimulationError, or a run refused before it starts)."""
     import sim
 
     try:
         return sim.simulate(case)
-    except sim.SimulationError as err:
+    except Exception as err:  # the records needing this run fail; the others go on
         return err
 
 

@@ -194,3 +194,37 @@ def test_a_dying_worker_is_retried_then_reported(tmp_path, monkeypatch):
     assert list(summary.failures) == [1] and "worker died" in summary.failures[1]
     with h5py.File(summary.output, "r") as f:
         assert sorted(f["records/index"][:]) == [0, 2, 3, 4]
+
+
+def test_a_run_that_cannot_start_fails_only_the_records_that_need_it(tmp_path, monkeypatch):
+    """One case of a batched call refused before integration (as the IMEX step's check
+    raises on a static start with a negative stiffness eigenvalue) used to fail every
+    record of the call; each run is then simulated alone, bit for bit as batched."""
+    import sim
+    import sim.batch
+
+    reference = read(generate(config(tmp_path, "ref.h5", "executor=serial")).output)
+    real_batch, real_simulate = sim.batch.simulate_batch, sim.simulate
+
+    def refused(case):
+        if case.name == "record3":
+            raise ValueError("stiffness has a negative eigenvalue (injected)")
+
+    def batch(cases, **kwargs):
+        for case in cases:
+            refused(case)
+        return real_batch(cases, **kwargs)
+
+    def alone(case, *args, **kwargs):
+        refused(case)
+        return real_simulate(case, *args, **kwargs)
+
+    monkeypatch.setattr(sim.batch, "simulate_batch", batch)
+    monkeypatch.setattr(sim, "simulate", alone)
+    summary = generate(config(tmp_path, "d.h5", "executor=serial", "dataset.max_retries=0"))
+    assert list(summary.failures) == [3] and "negative eigenvalue" in summary.failures[3]
+    got = read(summary.output)
+    with h5py.File(summary.output, "r") as f:
+        assert list(f["records/index"][:]) == [0, 1, 2, 4]
+    kept = [0, 1, 2, 4]
+    np.testing.assert_array_equal(got["signals"], reference["signals"][kept])
