@@ -48,6 +48,8 @@ CANDIDATES = {
 }
 #: The speed-invariant levels, on the split by operating condition.
 INVARIANT = ["data.scalars=[log_rms_re_reference,load_torque]"]
+
+
 def plan(root: Path, data: Path, python: str = sys.executable,
          with_benchmark: bool = False, more_records: bool = False) -> list[Step]:
     """The candidates' steps; ``with_benchmark``: the benchmark's too, on the same lanes
@@ -61,15 +63,15 @@ def plan(root: Path, data: Path, python: str = sys.executable,
     if not with_benchmark:
         return steps
     if OVERLAY.is_file():
-        from benchmarks.v3_run import plan as benchmark_plan
-    else:
-        from benchmarks.schema2_1_run import plan as benchmark_plan
+        from benchmarks.v3_run import plan as record_plan
 
+        benchmark = record_plan(Path("outputs/benchmark_v3"), data, python)
+    else:
+        from benchmarks.schema2_1_run import plan as schema2_1_plan
+
+        benchmark = schema2_1_plan(REFERENCE, data, python)
     names = {s.name for s in steps}  # the records' steps, where both plans hold them
-    benchmark = [s for s in benchmark_plan(REFERENCE, data, python) if s.name not in names] \
-        if not OVERLAY.is_file() else \
-        [s for s in benchmark_plan(Path("outputs/benchmark_v3"), data, python)
-         if s.name not in names]
+    benchmark = [s for s in benchmark if s.name not in names]
     first = [s for s in benchmark if s.name in ("generate", "train_fold0", "cnn_fold0")]
     late = [s for s in benchmark if s.name.startswith(
         ("baselines_", "merge_", "spread", "encoder_axis", "record_"))]
