@@ -33,6 +33,7 @@ import math
 
 import numba
 import numpy as np
+import scipy.linalg
 
 from .assembly import IN_ETA, IN_ZETA, OUT_ETA, OUT_ZETA
 from .modal import solve_modes
@@ -132,11 +133,18 @@ def imex_refusal(model, q0: np.ndarray, dt: float) -> str | None:
     race = np.zeros(model.n_dof, bool)
     race[race_coordinates(model).ravel()] = True
     names = list(model.names)
-    held = solve_modes(masses[~race], k[np.ix_(~race, ~race)],
-                       [n for n, r in zip(names, race, strict=True) if not r])
-    alone = solve_modes(masses[race], k[np.ix_(race, race)],
-                        [n for n, r in zip(names, race, strict=True) if r])
-    f_explicit = float(np.max(held.frequencies))
+    # The explicit part's step holds on the magnitude of its fastest mode. A mesh slack at
+    # the static start can leave it a slow mode of negative stiffness (a planet free to
+    # turn while the races are held), which bounds no step: its eigenvalues are read as
+    # they are, as solve_modes reads them, without its refusal of a negative one.
+    held = k[np.ix_(~race, ~race)]
+    w2 = scipy.linalg.eigh(0.5 * (held + held.T), np.diag(masses[~race]))[0]
+    f_explicit = float(math.sqrt(np.max(np.abs(w2)))) / (2 * math.pi)
+    try:
+        alone = solve_modes(masses[race], k[np.ix_(race, race)],
+                            [n for n, r in zip(names, race, strict=True) if r])
+    except ValueError as err:  # the races themselves unstable there: nothing to follow
+        return f"the races, the rest held, at the static start: {err}"
     f_race = float(np.min(alone.frequencies))
     omega_dt = 2 * math.pi * f_explicit * dt
     if omega_dt > EXPLICIT_MARGIN:

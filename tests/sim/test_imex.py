@@ -240,3 +240,39 @@ def test_imex_keeps_the_record_with_every_effect_on():
                                    ref.fs)
     assert abs(rms) < 0.01
     assert lines_db < 0.2
+
+
+def test_a_slack_planet_at_the_static_start_does_not_refuse_the_step():
+    """The schema-2.1 benchmark's units with seed 2027, record 6722's healthy reference
+    (1200 rpm, 100 N m): with the races held, a planet whose meshes are slack at the
+    static start has a slow mode of negative stiffness. It bounds no explicit step, and the
+    IMEX check used to raise on it (solve_modes' refusal of a negative eigenvalue), failing
+    the run; the step is now judged on the magnitude of the fastest mode."""
+    from pathlib import Path
+
+    import scipy.linalg
+    from hydra import compose, initialize_config_dir
+
+    from datasets.schema import load_config
+    from datasets.worker import plan_record
+    from sim.imex import race_coordinates
+    from sim.integrate import prepare
+    from sim.rhs import rhs_arrays, without_faults
+    from sim.static import jacobian
+
+    configs = Path(__file__).resolve().parents[2] / "configs"
+    with initialize_config_dir(config_dir=str(configs), version_base="1.3"):
+        cfg = compose(config_name="generate", overrides=[
+            "dataset=benchmark_schema2_1", "dataset.seed=2027", "executor=serial"])
+    case = plan_record(load_config(cfg), 6722).runs["reference"]
+    run = prepare(case, starts={})
+    assert run.imex is not None  # the IMEX step, not refused
+    model = run.model
+    k, _ = jacobian(model, 0.0, run.q0, args=without_faults(rhs_arrays(model)))
+    k = k - model.frame_stiffness
+    held = np.ones(model.n_dof, bool)
+    held[race_coordinates(model).ravel()] = False
+    w2 = scipy.linalg.eigh(0.5 * (k + k.T)[np.ix_(held, held)],
+                           np.diag(np.asarray(model.masses)[held]))[0]
+    # the premise: one slow mode of negative stiffness, far below the fastest mode
+    assert (w2 < 0).sum() == 1 and -w2.min() < 0.05 * w2.max()
