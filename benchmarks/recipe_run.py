@@ -46,20 +46,28 @@ CANDIDATES = {
     "dropout": ["model.net.dropout=0.5"],
     "weight_decay": ["optimizer.weight_decay=0.05"],
 }
+#: Candidates already measured and recorded in docs/TRAINING.md ("Measured so far"), with
+#: the readings that need them (the ensemble, the joint decisions, the learning curve):
+#: left out of the queue unless ``--all-candidates``, since a machine that lost their
+#: outputs would spend some 5 h of 2 cores making the same figures again.
+MEASURED = ("reference_seed1", "paired", "plateau", "val_snrs", "averaged")
 #: The speed-invariant levels, on the split by operating condition.
 INVARIANT = ["data.scalars=[log_rms_re_reference,load_torque]"]
 
 
 def plan(root: Path, data: Path, python: str = sys.executable,
-         with_benchmark: bool = False, more_records: bool = False) -> list[Step]:
+         with_benchmark: bool = False, more_records: bool = False,
+         all_candidates: bool = False) -> list[Step]:
     """The candidates' steps; ``with_benchmark``: the benchmark's too, on the same lanes
     (once the recipe of record's overlay is written, ``benchmarks/v3_run.py``'s run of
     record; before, the schema-2.1 run's): its fold-0 training and scoring first (the
     candidates' reference), then the candidates, its other trainings and CNN scorings,
     and last the baselines' long scorings, what joins them and the encoder axis.
     ``more_records``: the candidate trained on 10,000 more records too (:data:`MORE`),
-    their generation on one lane right after the learning curve that called for them."""
-    steps = candidate_steps(root, data, python, more_records)
+    their generation on one lane right after the learning curve that called for them (or,
+    the curve measured, after the other candidates' trainings). ``all_candidates``: the
+    :data:`MEASURED` ones too."""
+    steps = candidate_steps(root, data, python, more_records, all_candidates)
     if not with_benchmark:
         return steps
     if OVERLAY.is_file():
@@ -79,13 +87,17 @@ def plan(root: Path, data: Path, python: str = sys.executable,
 
 
 def candidate_steps(root: Path, data: Path, python: str = sys.executable,
-                    more_records: bool = False) -> list[Step]:
+                    more_records: bool = False, all_candidates: bool = False) -> list[Step]:
+    candidates = {name: changes for name, changes in CANDIDATES.items()
+                  if all_candidates or name not in MEASURED}
+
     def train(name, experiment, out, changes):
         own = any(c.startswith("trainer.patience=") for c in changes)
+        # after the records: on a fresh machine they are generated first
         return Step(name, [python, "train.py", f"experiment={experiment}", *changes,
                            *(() if own else (PATIENCE,)),
                            "trainer.progress=false", f"hydra.run.dir={out}"],
-                    out / "test_metrics.json", (), [f"trainer.resume={out}"],
+                    out / "test_metrics.json", (data,), [f"trainer.resume={out}"],
                     out / "checkpoints" / "last.pt")
 
     def validate(name, out, after, *more):
@@ -106,27 +118,31 @@ def candidate_steps(root: Path, data: Path, python: str = sys.executable,
     operating = REFERENCE / "train_operating" / "test_metrics.json"
     steps = [train(f"train_{name}", "benchmark_schema2_1", root / name,
                    ["data.split.fold=0", *changes])
-             for name, changes in CANDIDATES.items()]
+             for name, changes in candidates.items()]
     steps.append(train("train_operating_invariant", "benchmark_schema2_1_operating",
                        root / "operating_invariant", INVARIANT))
     generated = []
     if more_records:
         generated = more_steps(root, python)
+        generated[0] = dataclasses.replace(generated[0], after=(data,))  # not beside it
         more = train("train_more", "benchmark_schema2_1", root / "more",
                      ["data.split.fold=0", f"+data.extra_train_paths=[{MORE}]"])
-        steps.insert(1, dataclasses.replace(more, after=("measure_more",)))
+        more = dataclasses.replace(more, after=(data, "measure_more"))
+        steps.insert(1 if all_candidates else len(candidates), more)
     val = root / "validation"
     steps.append(validate("val_reference", val / "reference", (trained,),
                           *first_split(reference)))
     steps += [validate(f"val_{name}", val / name, (f"train_{name}",),
                        *first_split(root / name / "checkpoints" / "best.pt"))
-              for name in CANDIDATES]
+              for name in candidates]
+    if all_candidates:
+        steps += [
+            validate("val_ensemble", val / "ensemble", ("train_reference_seed1", trained),
+                     *first_split(reference, "--cnn-ensemble-with",
+                                  str(root / "reference_seed1" / "checkpoints" / "best.pt"))),
+            validate("val_joint", val / "joint", (trained,),
+                     *first_split(reference, "--cnn-joint"))]
     steps += [
-        validate("val_ensemble", val / "ensemble", ("train_reference_seed1", trained),
-                 *first_split(reference, "--cnn-ensemble-with",
-                              str(root / "reference_seed1" / "checkpoints" / "best.pt"))),
-        validate("val_joint", val / "joint", (trained,),
-                 *first_split(reference, "--cnn-joint")),
         validate("val_operating", val / "operating", (operating,), "--operating-split-only",
                  "--cnn-operating-checkpoint",
                  str(REFERENCE / "train_operating" / "checkpoints" / "best.pt")),
@@ -137,7 +153,8 @@ def candidate_steps(root: Path, data: Path, python: str = sys.executable,
     if more_records:
         steps.append(validate("val_more", val / "more", ("train_more",),
                               *first_split(root / "more" / "checkpoints" / "best.pt")))
-    names = ["reference", *CANDIDATES, "ensemble", *(["more"] if more_records else [])]
+    names = ["reference", *candidates, *(["ensemble"] if all_candidates else []),
+             *(["more"] if more_records else [])]
     steps += [
         Step("choice", [python, "benchmarks/recipe_choice.py", "--out", str(root / "choice"),
                         *(f"{n}={val / n / 'results.json'}" for n in names)],
@@ -168,6 +185,12 @@ def candidate_steps(root: Path, data: Path, python: str = sys.executable,
         ordered += [s for s in readings if s not in ordered and training.name in s.after
                     and {a for a in s.after if isinstance(a, str)} <= trained_names]
     ordered += [s for s in readings if s not in ordered]
+    if not all_candidates:  # the curve measured: the records after the other trainings,
+        # the reference's reading first (what each candidate is judged against)
+        ordered = [s for s in ordered if s.name == "val_reference"] + [
+            s for s in ordered if s.name != "val_reference"]
+        at = [s.name for s in ordered].index("train_more") if more_records else 0
+        return ordered[:at] + generated + ordered[at:]
     return ordered[:1] + [curve] + generated + ordered[1:]
 
 

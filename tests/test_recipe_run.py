@@ -9,7 +9,8 @@ from tests.conftest import load_benchmark
 
 def test_each_candidate_is_the_reference_with_one_change_read_on_validation(tmp_path):
     plan = load_benchmark("recipe_run")
-    steps = {s.name: s for s in plan.plan(tmp_path / "v3", tmp_path / "d.h5")}
+    steps = {s.name: s for s in plan.plan(tmp_path / "v3", tmp_path / "d.h5",
+                                          all_candidates=True)}
     reference = ["train.py", "experiment=benchmark_schema2_1", "data.split.fold=0"]
     for name, changes in plan.CANDIDATES.items():
         command = steps[f"train_{name}"].command[1:]
@@ -19,6 +20,8 @@ def test_each_candidate_is_the_reference_with_one_change_read_on_validation(tmp_
         assert command[3 + len(changes):] == [*([] if own else ["trainer.patience=6"]),
                                              "trainer.progress=false",
                                              f"hydra.run.dir={tmp_path / 'v3' / name}"]
+        # on a fresh machine, after the records are generated
+        assert steps[f"train_{name}"].after == (tmp_path / "d.h5",)
     scorings = [s for s in steps.values() if "benchmarks/diagnosis.py" in s.command]
     assert len(scorings) == len(plan.CANDIDATES) + 5
     for s in scorings:  # no test record is read for a choice
@@ -38,6 +41,30 @@ def test_each_candidate_is_the_reference_with_one_change_read_on_validation(tmp_
         after = names[names.index(f"train_{name}") + 1:]
         following = next((n for n in after if n.startswith("train_")), None)
         assert following is None or after.index(f"val_{name}") < after.index(following)
+
+
+def test_the_candidates_already_measured_are_not_trained_again_unless_asked(tmp_path):
+    """docs/TRAINING.md records their figures: a machine that lost their outputs does not
+    spend hours making them again, and the choice reads the others beside the reference."""
+    plan = load_benchmark("recipe_run")
+    steps = {s.name: s for s in plan.plan(tmp_path / "v3", tmp_path / "d.h5",
+                                          more_records=True)}
+    left = [n for n in plan.CANDIDATES if n not in plan.MEASURED]
+    assert left and set(plan.MEASURED) < set(plan.CANDIDATES)
+    trained = {n[len("train_"):] for n in steps if n.startswith("train_")}
+    assert trained == {*left, "more", "operating_invariant"}
+    for gone in ("val_ensemble", "val_joint", "learning_curve",
+                 *(f"val_{n}" for n in plan.MEASURED)):
+        assert gone not in steps
+    assert set(steps["choice"].after) == {f"val_{n}" for n in ("reference", *left, "more")}
+    names = list(steps)
+    assert names[0] == "val_reference"  # what each candidate is judged against, first
+    # the more records generated after the benchmark's own (not beside them), right
+    # before the candidate that trains on them, after the other candidates' trainings
+    assert steps["generate_more"].after == (tmp_path / "d.h5",)
+    assert names.index("generate_more") == names.index("train_more") - 2
+    assert max(names.index(f"train_{n}") for n in left) < names.index("generate_more")
+    assert steps["train_more"].after == (tmp_path / "d.h5", "measure_more")
 
 
 def test_a_step_waits_on_a_file_another_run_makes(tmp_path):
@@ -63,8 +90,10 @@ def test_with_the_benchmark_the_candidates_come_before_its_long_scorings(tmp_pat
 
 def test_more_records_are_generated_of_other_units_and_trained_on_beside_the_first(tmp_path):
     plan = load_benchmark("recipe_run")
-    plain = [s.name for s in plan.plan(tmp_path / "v3", tmp_path / "d.h5")]
-    steps = plan.plan(tmp_path / "v3", tmp_path / "d.h5", more_records=True)
+    plain = [s.name for s in plan.plan(tmp_path / "v3", tmp_path / "d.h5",
+                                       all_candidates=True)]
+    steps = plan.plan(tmp_path / "v3", tmp_path / "d.h5", more_records=True,
+                      all_candidates=True)
     names = [s.name for s in steps]
     assert set(names) - set(plain) == {"generate_more", "measure_more", "train_more",
                                        "val_more"}
@@ -76,7 +105,7 @@ def test_more_records_are_generated_of_other_units_and_trained_on_beside_the_fir
     assert measure.after == ("generate_more",) and str(plan.MORE) in measure.command
     assert measure.command[measure.command.index("--summary") + 1] == str(measure.done)
     train = by_name["train_more"]
-    assert train.after == ("measure_more",)
+    assert train.after == (tmp_path / "d.h5", "measure_more")
     assert f"+data.extra_train_paths=[{plan.MORE}]" in train.command
     assert "data.split.fold=0" in train.command  # validated on fold 0's units, as the rest
     assert by_name["val_more"].after == ("train_more",)
