@@ -45,7 +45,9 @@ PATIENCE = "trainer.patience=6"
 
 
 def plan(root: Path, data: Path, python: str = sys.executable) -> list[Step]:
-    """Every step of the run, in the order lanes take them."""
+    """Every step of the run, in the order lanes take them. The baselines' scorings share
+    one store of each record's readings (``--readings-store``): every split reads the
+    same records at the same SNRs, so only the first to read a record computes it."""
     def train(name, experiment, out, *more):
         return Step(name, [python, "train.py", f"experiment={experiment}", *more, PATIENCE,
                            "trainer.progress=false", f"hydra.run.dir={out}"],
@@ -70,7 +72,8 @@ def plan(root: Path, data: Path, python: str = sys.executable) -> list[Step]:
         steps += [
             train(f"train_fold{k}", "benchmark_schema2_1", run, f"data.split.fold={k}"),
             score(f"baselines_fold{k}", root / f"fold{k}_baselines", ("generate",),
-                  "--methods", *BASELINES, *BY_UNIT, "--fold", str(k), "--no-operating-split"),
+                  "--methods", *BASELINES, *BY_UNIT, "--fold", str(k), "--no-operating-split",
+                  "--readings-store", str(root / "readings")),
             score(f"cnn_fold{k}", root / f"fold{k}_cnn", (f"train_fold{k}",), *CNN_READING,
                   "--methods", "cnn", *BY_UNIT, "--fold", str(k), "--no-operating-split",
                   "--cnn-checkpoint", str(run / "checkpoints" / "best.pt")),
@@ -81,7 +84,8 @@ def plan(root: Path, data: Path, python: str = sys.executable) -> list[Step]:
     steps += [
         train("train_operating", "benchmark_schema2_1_operating", run),
         score("baselines_operating", root / "operating_baselines", ("generate",),
-              "--methods", *BASELINES, "--operating-split-only"),
+              "--methods", *BASELINES, "--operating-split-only",
+              "--readings-store", str(root / "readings")),
         score("cnn_operating", root / "operating_cnn", ("train_operating",), *CNN_READING,
               "--methods", "cnn", "--operating-split-only", "--cnn-operating-checkpoint",
               str(run / "checkpoints" / "best.pt")),

@@ -32,6 +32,10 @@ def test_the_plan_skips_what_is_done_and_resumes_what_was_stopped(tmp_path, caps
     assert cnn[cnn.index("--fold") + 1] == baselines[baselines.index("--fold") + 1] == "3"
     assert "--cnn-whole" in cnn and "--cnn-whole" not in baselines
     assert steps["merge_fold3"].after == ("cnn_fold3", "baselines_fold3")
+    # every split's baselines read the same records: one store of their readings
+    stores = {s.command[s.command.index("--readings-store") + 1]
+              for name, s in steps.items() if name.startswith("baselines_")}
+    assert stores == {str(root / "readings")} and "--readings-store" not in cnn
     assert set(steps["spread"].after) == {f"merge_fold{k}" for k in range(5)} | {
         "merge_operating"}
     assert driver.main(["--root", str(root), "--data", str(data), "--dry-run", "--only",

@@ -103,7 +103,15 @@ def methods(case, args, checkpoints=(), references: bool = False, orders=None,
                  slip=args.trees_slip, orders=trees_orders, scalars=args.trees_scalars),
              "spectrum_trees": lambda: SpectrumTreeDiagnoser(
                  case, threshold=args.threshold, reference=references, random_state=args.seed)}
-    return {name: build[name]() for name in args.methods}
+    built = {name: build[name]() for name in args.methods}
+    store = getattr(args, "readings_store", None)
+    if store is not None:
+        from models.classical.row_store import RowStore
+
+        for diagnoser in built.values():
+            if hasattr(diagnoser, "row_store"):
+                diagnoser.row_store = RowStore(store)
+    return built
 
 
 def tune_trees(trees, data, train, val, snr, args, power, label) -> dict:
@@ -151,6 +159,12 @@ def add_baseline_arguments(parser) -> None:
                              "frequency (the schema-2.1 benchmark's 0.02); 0: +-1 bin")
     parser.add_argument("--trees-scalars", action="store_true",
                         help="the trees read the mean speed, log rms and load torque too")
+    parser.add_argument("--readings-store", type=Path, default=None, metavar="DIR",
+                        help="keep each record's readings of the trees, the spectrum trees "
+                             "and the coherence baseline in DIR, and read those another "
+                             "run kept there (a benchmark's folds read the same records): "
+                             "the same figures, bit for bit "
+                             "(models.classical.row_store.RowStore)")
     parser.add_argument("--trees-tune", type=float, default=None, metavar="SNR",
                         help="choose the trees' hyperparameters on the validation records "
                              "with noise at this SNR [dB] (inf: clean), once a split; "

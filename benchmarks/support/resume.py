@@ -15,7 +15,7 @@ from pathlib import Path
 import numpy as np
 
 #: Options that do not change what a run scores.
-NOT_COMPARED = ("resume",)
+NOT_COMPARED = ("resume", "readings_store")
 
 
 def options(args) -> dict:

@@ -53,10 +53,13 @@ def run_steps(steps: list[Step], lanes: int, root: Path, poll_s: float = 5.0,
     if lanes > 1:  # one core each
         env.update(OMP_NUM_THREADS="1", MKL_NUM_THREADS="1", OPENBLAS_NUM_THREADS="1")
     by_name = waits_on or {s.name: s for s in steps}
-    def ready_for(a) -> bool:
-        return a.is_file() if isinstance(a, Path) else by_name[a].is_done()
-
     running: dict[str, tuple[subprocess.Popen, float]] = {}
+
+    def ready_for(a) -> bool:
+        # a step still running is not done, even where its output is already written
+        return a.is_file() if isinstance(a, Path) else (
+            a not in running and by_name[a].is_done())
+
     failed = []
     start = time.perf_counter()
     try:

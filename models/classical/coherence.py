@@ -152,6 +152,11 @@ class CoherenceDiagnoser:
         self.threshold = threshold
         self.orders = orders
         self.record_references = record_references
+        self.row_store = None
+        """A :class:`models.classical.row_store.RowStore` that keeps each record's
+        coherences on disk for the next run over the same records (with the model's
+        own references only), or None."""
+        self._model_references = references is None
 
     def _refs(self):
         if self.references is None:
@@ -159,7 +164,20 @@ class CoherenceDiagnoser:
         return self.references
 
     def coherences(self, records: Records) -> np.ndarray:
-        """gamma_k of every record against every kind's signature, (n, 6)."""
+        """gamma_k of every record against every kind's signature, (n, 6); with
+        :attr:`row_store`, each record's read from it where another run stored it."""
+        self._check(records)
+        if self.row_store is None or not self._model_references:
+            return self._coherences(records)
+        settings = repr((type(self).__name__, self.case.to_dict(), self.nperseg,
+                         tuple(self.band), None if self.orders is None else
+                         [int(o) for o in self.orders], self.record_references,
+                         REFERENCE_FAULTS))
+        gamma, _ = self.row_store.read(settings, records,
+                                       lambda some: (self._coherences(some), {}))
+        return gamma.reshape(len(records), len(FAULT_KINDS))
+
+    def _check(self, records: Records) -> None:
         if records.operating is None:
             raise ValueError("the coherence baseline needs each record's operating condition: "
                              "Records.operating is None")
@@ -172,6 +190,8 @@ class CoherenceDiagnoser:
             raise ValueError("record_references=True needs each record's healthy reference: "
                              "Records.references is None (load_arrays(..., references=True) "
                              "of a schema-2 file made with dataset.reference)")
+
+    def _coherences(self, records: Records) -> np.ndarray:
         refs = self._refs()
         kinds = getattr(refs, "kinds", list(FAULT_KINDS))  # a signature's kind
         column = np.array([FAULT_KINDS.index(k) for k in kinds])

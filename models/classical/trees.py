@@ -238,6 +238,9 @@ class TreeDiagnoser:
         self.scalars = bool(scalars)
         self.feature_cache_bytes = FEATURE_CACHE_BYTES
         self._feature_cache: dict = {}
+        self.row_store = None
+        """A :class:`models.classical.row_store.RowStore` that keeps each record's
+        features on disk for the next run over the same records, or None."""
 
     def features(self, records: Records) -> np.ndarray:
         """The feature matrix of records (the columns of ``feature_names_``), computed
@@ -247,12 +250,20 @@ class TreeDiagnoser:
         the least recently read dropped first) under a digest of what they are made of
         (:func:`_records_digest`) and of the settings they are read with: the same
         records asked for again (a benchmark's fit records at the SNR the trees were
-        tuned at) are not read twice. A copy is returned each time.
+        tuned at) are not read twice. With :attr:`row_store`, each record's row is read
+        from it where another run stored it (a benchmark's other folds). A copy is
+        returned each time.
         """
         key = (_records_digest(records), repr(self._feature_settings()))
         hit = self._feature_cache.pop(key, None)
-        if hit is None:
+        if hit is None and self.row_store is None:
             hit = (self._features(records), list(self.feature_names_))
+        elif hit is None:  # each record's row read from the store, or computed and stored
+            def compute(some):
+                return self._features(some), {"names": list(self.feature_names_)}
+
+            x, meta = self.row_store.read(key[1], records, compute)
+            hit = (x, list(meta["names"]))
         self._feature_cache[key] = hit  # the most recent last
         while (sum(x.nbytes for x, _ in self._feature_cache.values())
                > self.feature_cache_bytes and self._feature_cache):
