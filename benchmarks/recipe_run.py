@@ -11,7 +11,8 @@ training units and read on its validation units alone (``diagnosis.py --on-valid
 speed-invariant levels on the split by operating condition (read at its validation
 speed), and the learning curve. Steps, resumption and lanes as in
 ``benchmarks/support/steps.py``; ``--with-benchmark`` runs the benchmark's own steps on the
-same lanes (one machine, one queue).
+same lanes (one machine, one queue). On a fresh machine, ``benchmarks/carry_runs.py
+restore`` first puts back the steps another machine finished and kept.
 """
 
 from __future__ import annotations
