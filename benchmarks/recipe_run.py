@@ -48,9 +48,10 @@ CANDIDATES = {
     "weight_decay": ["optimizer.weight_decay=0.05"],
 }
 #: Candidates already measured and recorded in docs/TRAINING.md ("Measured so far"), with
-#: the readings that need them (the ensemble, the joint decisions, the learning curve):
-#: left out of the queue unless ``--all-candidates``, since a machine that lost their
-#: outputs would spend some 5 h of 2 cores making the same figures again.
+#: the readings that need them (the ensemble, the joint decisions): left out of the queue
+#: unless ``--all-candidates``, since a machine that lost their outputs would spend some
+#: 5 h of 2 cores making the same figures again. The learning curve stays (its figure was
+#: lost with them, and its parts cost about two trainings).
 MEASURED = ("reference_seed1", "paired", "plateau", "val_snrs", "averaged")
 #: The speed-invariant levels, on the split by operating condition.
 INVARIANT = ["data.scalars=[log_rms_re_reference,load_torque]"]
@@ -191,7 +192,7 @@ def candidate_steps(root: Path, data: Path, python: str = sys.executable,
         ordered = [s for s in ordered if s.name == "val_reference"] + [
             s for s in ordered if s.name != "val_reference"]
         at = [s.name for s in ordered].index("train_more") if more_records else 0
-        return ordered[:at] + generated + ordered[at:]
+        return ordered[:at] + [curve] + generated + ordered[at:]
     return ordered[:1] + [curve] + generated + ordered[1:]
 
 

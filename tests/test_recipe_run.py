@@ -53,8 +53,7 @@ def test_the_candidates_already_measured_are_not_trained_again_unless_asked(tmp_
     assert left and set(plan.MEASURED) < set(plan.CANDIDATES)
     trained = {n[len("train_"):] for n in steps if n.startswith("train_")}
     assert trained == {*left, "more", "operating_invariant"}
-    for gone in ("val_ensemble", "val_joint", "learning_curve",
-                 *(f"val_{n}" for n in plan.MEASURED)):
+    for gone in ("val_ensemble", "val_joint", *(f"val_{n}" for n in plan.MEASURED)):
         assert gone not in steps
     assert set(steps["choice"].after) == {f"val_{n}" for n in ("reference", *left, "more")}
     names = list(steps)
@@ -63,6 +62,7 @@ def test_the_candidates_already_measured_are_not_trained_again_unless_asked(tmp_
     # before the candidate that trains on them, after the other candidates' trainings
     assert steps["generate_more"].after == (tmp_path / "d.h5",)
     assert names.index("generate_more") == names.index("train_more") - 2
+    assert names.index("learning_curve") == names.index("generate_more") - 1
     assert max(names.index(f"train_{n}") for n in left) < names.index("generate_more")
     assert steps["train_more"].after == (tmp_path / "d.h5", "measure_more")
 
