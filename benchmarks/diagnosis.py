@@ -479,10 +479,9 @@ def main(argv=None) -> int:
                                                               or args.cnn_operating_checkpoint)):
         parser.error(f"--cnn-hop {args.cnn_hop}: accepted an integer >= 1 [samples], with "
                      "--cnn-checkpoint or --cnn-operating-checkpoint")
-    if args.operating_split_only and (args.no_operating_split or args.cnn_checkpoint
-                                      or args.on_validation):
-        parser.error("--operating-split-only: accepted without --no-operating-split, "
-                     "--cnn-checkpoint and --on-validation (the first split's)")
+    if args.operating_split_only and (args.no_operating_split or args.cnn_checkpoint):
+        parser.error("--operating-split-only: accepted without --no-operating-split and "
+                     "--cnn-checkpoint (the first split's)")
     checkpoints = [c for c in (args.cnn_checkpoint, args.cnn_operating_checkpoint) if c]
     if args.on_validation and not checkpoints:
         parser.error("--on-validation: accepted with --cnn-checkpoint or "

@@ -340,6 +340,13 @@ def test_operating_split_only_refuses_the_first_splits_options(tmp_path, capsys)
         with pytest.raises(SystemExit):  # refused before the data is read
             bench.main(["--data", str(tmp_path / "d.h5"), "--operating-split-only", *extra])
         assert "--operating-split-only: accepted without" in capsys.readouterr().err
+    # the operating split's own checkpoint read on its validation records (1000 rpm): the
+    # options pass, and the checkpoint is looked for (it has no run here)
+    with pytest.raises(SystemExit):
+        bench.main(["--data", str(tmp_path / "d.h5"), "--operating-split-only",
+                    "--on-validation", "--cnn-operating-checkpoint", "best.pt"])
+    err = capsys.readouterr().err
+    assert "accepted without" not in err and "best.pt: no splits.json" in err
 
 
 def test_the_threshold_criterion_is_checked_on_halves_of_validation_split_by_unit():
