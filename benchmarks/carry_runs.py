@@ -41,21 +41,12 @@ MAX_BYTES = 2_000_000
 NOT_KEPT = ("generate", "generate_more", "measure_more")
 
 
-def queue(overlay: Path | None = None) -> list:
-    """The steps of the queue of record, ``recipe_run.py --with-benchmark --more-records``,
-    and, once the recipe of record's overlay is written (``overlay``, by default
-    ``benchmarks.v3_run.OVERLAY``), those of the run of record (``v3_run.py``) it lacks."""
-    from benchmarks import v3_run
+def queue() -> list:
+    """The steps of the queue of record, ``recipe_run.py --with-benchmark --more-records``."""
     from benchmarks.recipe_run import plan
 
-    data = Path("data/benchmark_schema2_1.h5")
-    steps = plan(Path("outputs/v3"), data, with_benchmark=True, more_records=True)
-    overlay = Path(overlay or v3_run.OVERLAY)
-    if overlay.is_file():
-        names = {s.name for s in steps}
-        steps += [s for s in v3_run.plan(Path("outputs/benchmark_v3"), data, overlay=overlay)
-                  if s.name not in names]
-    return steps
+    return plan(Path("outputs/v3"), Path("data/benchmark_schema2_1.h5"),
+                with_benchmark=True, more_records=True)
 
 
 def finished_folders(steps) -> list[Path]:

@@ -140,13 +140,12 @@ def record_steps(root: Path, data: Path, python: str = sys.executable,
 
 
 def plan(root: Path, data: Path, python: str = sys.executable,
-         published: Path = PUBLISHED, reference: Path = REFERENCE,
-         overlay: Path | None = None) -> list[Step]:
+         published: Path = PUBLISHED, reference: Path = REFERENCE) -> list[Step]:
     """Every step, in the order lanes take them: the records, the recipe of record's
     trainings and scorings, the reference recipe's, then the baselines' long scorings and
     what joins them (the schema-2.1 run's own tables and encoder axis left out: the
     record's hold its rows)."""
-    more = trains_on_more(overlay)
+    more = trains_on_more()
     base = [s for s in schema2_1_plan(reference, data, python)
             if not s.name.startswith(("merge_", "spread", "encoder_axis"))]
     first = [s for s in base if s.name == "generate"]

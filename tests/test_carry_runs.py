@@ -64,18 +64,3 @@ def test_the_queue_kept_is_the_queue_of_record():
     assert {"train_fold0", "cnn_fold0", "val_reference", "baselines_fold0",
             "train_more"} <= set(names)
     assert set(carry.NOT_KEPT) <= set(names)
-
-
-def test_the_run_of_record_joins_the_queue_kept_once_its_overlay_is_written(tmp_path):
-    """Before the recipe of record is chosen only the candidates' queue is kept; once its
-    overlay exists, the run of record's own steps (its trainings, its scorings) too, none
-    twice."""
-    carry = load_benchmark("carry_runs")
-    before = [s.name for s in carry.queue(tmp_path / "absent.yaml")]
-    assert not [n for n in before if n.startswith(("train_v3_", "cnn_v3_"))]
-    overlay = tmp_path / "benchmark_v3.yaml"
-    overlay.write_text("data:\n  extra_train_paths: [data/benchmark_schema2_1_more.h5]\n")
-    after = [s.name for s in carry.queue(overlay)]
-    assert after[:len(before)] == before and len(set(after)) == len(after)
-    assert {"train_v3_fold0", "cnn_v3_fold4", "train_v3_operating",
-            "cnn_v3_operating"} <= set(after)
