@@ -82,7 +82,10 @@ def plan(root: Path, data: Path, python: str = sys.executable,
         benchmark = schema2_1_plan(REFERENCE, data, python)
     names = {s.name for s in steps}  # the records' steps, where both plans hold them
     benchmark = [s for s in benchmark if s.name not in names]
-    first = [s for s in benchmark if s.name in ("generate", "train_fold0", "cnn_fold0")]
+    # the reference's operating run too, ahead of the candidates: the speed-invariant
+    # candidate is judged against it, and the choice names benchmark_v3_operating's recipe
+    first = [s for s in benchmark
+             if s.name in ("generate", "train_fold0", "cnn_fold0", "train_operating")]
     late = [s for s in benchmark if s.name.startswith(
         ("baselines_", "merge_", "spread", "encoder_axis", "record_"))]
     return first + steps + [s for s in benchmark if s not in first + late] + late

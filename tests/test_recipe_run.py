@@ -81,8 +81,8 @@ def test_with_the_benchmark_the_candidates_come_before_its_long_scorings(tmp_pat
     names = [s.name for s in plan.plan(tmp_path / "v3", tmp_path / "d.h5",
                                        with_benchmark=True)]
     alone = [s.name for s in plan.plan(tmp_path / "v3", tmp_path / "d.h5")]
-    assert names[:3] == ["generate", "train_fold0", "cnn_fold0"]
-    assert names[3:3 + len(alone)] == alone
+    assert names[:4] == ["generate", "train_fold0", "cnn_fold0", "train_operating"]
+    assert names[4:4 + len(alone)] == alone
     first_baselines = names.index("baselines_fold0")
     assert all(not n.startswith(("train_", "cnn_", "val_")) for n in names[first_baselines:])
     assert names[-1] == "encoder_axis" and len(set(names)) == len(names) == len(alone) + 27
@@ -131,7 +131,7 @@ def test_once_the_recipe_of_record_is_written_the_queue_holds_its_run_once(
     assert names.count("generate_more") == 1 and "train_v3_fold0" in names
     alone = [s.name for s in plan.plan(tmp_path / "v3", tmp_path / "d.h5",
                                        more_records=True)]
-    assert names[3:3 + len(alone)] == alone  # the candidates first, as before
+    assert names[4:4 + len(alone)] == alone  # the candidates first, as before
     assert not [n for n in names if n.startswith(("merge_", "spread", "encoder_axis"))]
     assert names[-1] == "record_encoder_axis"
     assert names.index("record_fold0") > names.index("baselines_operating")
