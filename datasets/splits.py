@@ -534,8 +534,11 @@ def extra_training_records(paths, extra_paths, splits: dict) -> np.ndarray:
     """The records of ``extra_paths`` a split may train on: global ids in the files
     ``paths + extra_paths`` concatenated (after every record of ``paths``), all but those
     of a unit the split validates or tests on (``splits["val"]``, ``splits["test"]``, ids
-    into ``paths``), so that no gearbox is on two sides. Records of other gearboxes
-    (another unit population: another ``dataset.seed``) all train.
+    into ``paths``), so that no gearbox is on two sides, and but those whose input speed
+    or load lies outside the range the training split (``splits["train"]``) holds, so
+    that a split by operating condition trains on no speed it validates or tests at.
+    Records of other gearboxes (another unit population: another ``dataset.seed``) at
+    the training split's conditions all train.
     """
     paths = [Path(p) for p in ([paths] if isinstance(paths, (str, Path)) else paths)]
     n_first = read_table(paths, scan_samples=False).n_records
@@ -543,7 +546,12 @@ def extra_training_records(paths, extra_paths, splits: dict) -> np.ndarray:
     # ids into paths are the same in the concatenation, and a unit's group spans its files
     held = table.unit_group[np.concatenate([splits["val"], splits["test"]]).astype(np.int64)]
     candidates = np.arange(n_first, table.n_records, dtype=np.int64)
-    return candidates[~np.isin(table.unit_group[candidates], held)]
+    keep = ~np.isin(table.unit_group[candidates], held)
+    train = np.asarray(splits["train"], dtype=np.int64)
+    for trained in (table.input_speed_rpm, table.load_torque):
+        keep &= (trained[candidates] >= trained[train].min()) & (
+            trained[candidates] <= trained[train].max())
+    return candidates[keep]
 
 
 def subsample_train(path_or_paths, train, *, records: int | None = None,

@@ -56,8 +56,9 @@ reference_channel: false     # true (with healthy_reference: stored): each input
                              # record's window and its reference's at the same place, so that
                              # the time and crop-spectrum branches read the reference too
 # +data.extra_train_paths=[FILE, ...] (none when absent): more records to train on, all but
-# those of a unit the split validates or tests on (datasets.splits.extra_training_records);
-# the split itself is made on paths alone
+# those of a unit the split validates or tests on and those at a speed or load outside the
+# training split's range (datasets.splits.extra_training_records); the split itself is
+# made on paths alone
 # +data.reference_runs=K (with healthy_reference: stored; 1 when absent): the residual row
 # against the averaged spectrum of K healthy runs of the record's unit at its condition
 # (its own reference and those of the next records of that unit and condition)

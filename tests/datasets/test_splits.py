@@ -334,3 +334,42 @@ def test_a_learning_curve_s_parts_nest_and_keep_whole_units(units_file):
     with pytest.raises(ValueError, match=r"train_records = 0: accepted an integer 1 <= "
                        rf"train_records <= {train.size}"):
         subsample_train(units_file, train, records=0)
+
+
+def _grid_units(synthetic_dataset, name, family, seed):
+    """Five speeds times three torques, 4 records each, on 10 units of one population."""
+    rpm, torque = np.meshgrid([600.0, 700.0, 800.0, 1000.0, 1200.0], [20.0, 60.0, 100.0])
+    rpm, torque = np.repeat(rpm.ravel(), 4), np.repeat(torque.ravel(), 4)
+    rng = np.random.default_rng(seed)
+    return synthetic_dataset(name, rng.choice([0, 1, 8], rpm.size), rpm, torque,
+                             n_samples=16, unit=rng.integers(0, 10, rpm.size),
+                             unit_family=family, seed=seed)
+
+
+def test_extra_records_train_only_on_other_units_at_the_training_conditions(
+        synthetic_dataset):
+    """data.extra_train_paths: a file of another unit population joins the training split
+    whole where the split is by unit, and only at its training speeds where it is by
+    operating condition (trained 600-800 rpm: the extra file's 1000 and 1200 rpm records,
+    the speeds it validates and tests at, are left out); a file of the same population
+    gives none of the units validated or tested on."""
+    from datasets.splits import extra_training_records
+
+    first = _grid_units(synthetic_dataset, "first.h5", "one", 0)
+    other = _grid_units(synthetic_dataset, "other.h5", "two", 1)
+    same = _grid_units(synthetic_dataset, "same.h5", "one", 2)
+    n = read_table(first).n_records
+    extra = read_table(other)
+    by_unit = split_records(first, FRACTIONS, seed=0, by="unit")
+    np.testing.assert_array_equal(extra_training_records(first, [other], by_unit),
+                                  n + np.arange(extra.n_records))
+    by_speed = split_records(first, (0.6, 0.2, 0.2), by="operating")
+    table = read_table(first)
+    assert table.input_speed_rpm[by_speed["train"]].max() == 800.0
+    assert set(table.input_speed_rpm[by_speed["test"]]) == {1200.0}
+    ids = extra_training_records(first, [other], by_speed)
+    np.testing.assert_array_equal(ids, n + np.flatnonzero(extra.input_speed_rpm <= 800.0))
+    both = read_table([first, same])
+    held = set(both.unit_group[np.concatenate([by_unit["val"], by_unit["test"]])].tolist())
+    ids = extra_training_records(first, [same], by_unit)
+    assert ids.size and not held & set(both.unit_group[ids].tolist())
