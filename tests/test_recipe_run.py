@@ -76,8 +76,11 @@ def test_a_step_waits_on_a_file_another_run_makes(tmp_path):
     assert run_steps([step], lanes=1, root=tmp_path, poll_s=0.05) == 0 and done.is_file()
 
 
-def test_with_the_benchmark_the_candidates_come_before_its_long_scorings(tmp_path):
+def test_with_the_benchmark_the_candidates_come_before_its_long_scorings(
+        tmp_path, monkeypatch):
+    """Before the recipe of record is written, the schema-2.1 run's steps."""
     plan = load_benchmark("recipe_run")
+    monkeypatch.setattr(plan, "OVERLAY", tmp_path / "absent.yaml")
     names = [s.name for s in plan.plan(tmp_path / "v3", tmp_path / "d.h5",
                                        with_benchmark=True)]
     alone = [s.name for s in plan.plan(tmp_path / "v3", tmp_path / "d.h5")]
