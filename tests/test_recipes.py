@@ -202,3 +202,48 @@ def test_the_published_schema2_checkpoint_is_the_recipe_of_record():
     assert (len(splits["train"]), len(splits["val"]), len(splits["test"])) == (7000, 1500, 1500)
     diag = CNNDiagnoser.from_checkpoint(PUBLISHED / "checkpoints/best.pt", device="cpu")
     assert diag.meta()["preprocess"]["healthy_reference"]["stored"]
+
+
+V3 = REPO / "docs/benchmark/v3"
+#: The run of record's networks, one a split (benchmarks/v3_run.py publishes each as its
+#: training ends; those published so far are checked).
+V3_SPLITS = [f"fold{k}" for k in range(5)] + ["operating"]
+V3_PUBLISHED = [s for s in V3_SPLITS if (V3 / f"cnn_{s}" / "checkpoints/best.pt").is_file()]
+
+
+def test_the_run_of_record_has_published_its_first_network():
+    assert "fold0" in V3_PUBLISHED
+
+
+@pytest.mark.parametrize("split", V3_PUBLISHED)
+def test_each_published_v3_network_is_the_recipe_of_record(split):
+    """Each committed network behind the run of record's rows: trained by
+    experiment=benchmark_v3 (benchmark_v3_operating) on its split, its whole config as the
+    recipe composes it today (the patience the run drivers set, trainer.patience=6), on
+    the benchmark's file and the 10,000 more records, no more than 5 MB, without its
+    training state, and read by the CNN diagnoser."""
+    import json
+
+    from models.learned.checkpoint import load_checkpoint
+    from models.learned.cnn_diagnoser import CNNDiagnoser
+
+    folder = V3 / f"cnn_{split}"
+    network = folder / "checkpoints/best.pt"
+    assert network.stat().st_size <= 5_000_000
+    state = load_checkpoint(network)
+    assert "optimizer" not in state
+    overrides = (["experiment=benchmark_v3_operating"] if split == "operating"
+                 else ["experiment=benchmark_v3", f"data.split.fold={split[-1]}"])
+    recipe = OmegaConf.to_container(compose_app("train", *overrides, "trainer.patience=6",
+                                                "trainer.progress=false"), resolve=True)
+    for section in ("data", "model", "optimizer", "seed"):
+        assert state["config"][section] == recipe[section], section
+    trainer = {k: v for k, v in state["config"]["trainer"].items() if k != "num_threads"}
+    assert trainer == {k: v for k, v in recipe["trainer"].items() if k != "num_threads"}
+    splits = json.loads((folder / "splits.json").read_text())
+    assert splits["paths"] == ["data/benchmark_schema2_1.h5"]
+    assert splits["extra_train_paths"] == ["data/benchmark_schema2_1_more.h5"]
+    assert splits["by"] == ("operating" if split == "operating" else "unit")
+    assert not set(splits["extra_train"]) & set(splits["train"])  # ids past the first file
+    diag = CNNDiagnoser.from_checkpoint(network, device="cpu")
+    assert diag.meta()["preprocess"]["healthy_reference"]["stored"]
