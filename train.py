@@ -144,17 +144,17 @@ def build_data(cfg) -> dict:
                                               seed=int(split.seed))
         except ValueError as err:
             raise ConfigError(f"data.split.{err}") from None
-    extra = settings.extra_train_paths(data)
-    if extra:  # more records to train on, never of a unit validated or tested on
-        from datasets.splits import extra_training_records
-
-        splits["extra_train"] = extra_training_records(paths, extra, splits)
     for name in ("train", "val", "test"):
         if not splits[name].size:
             raise ConfigError(
                 f"data.split: the {name} split is empty (by={split.by}, fractions="
                 f"{list(split.fractions)}, {sum(s.size for s in splits.values())} records): "
                 "training needs all three (checkpoints are chosen on val, scores on test)")
+    extra = settings.extra_train_paths(data)
+    if extra:  # more records to train on, never of a unit validated or tested on
+        from datasets.splits import extra_training_records
+
+        splits["extra_train"] = extra_training_records(paths, extra, splits)
     reference, spectrum = None, settings.record_spectrum(data)
     source = settings.healthy_reference(data)
     if source is not None and spectrum is None:
