@@ -244,6 +244,9 @@ def test_each_published_v3_network_is_the_recipe_of_record(split):
     assert splits["paths"] == ["data/benchmark_schema2_1.h5"]
     assert splits["extra_train_paths"] == ["data/benchmark_schema2_1_more.h5"]
     assert splits["by"] == ("operating" if split == "operating" else "unit")
-    assert not set(splits["extra_train"]) & set(splits["train"])  # ids past the first file
+    # the other gearboxes all train on a split by unit; on the split by operating
+    # condition only their records at its training speeds
+    n_extra = len(splits["extra_train"])
+    assert n_extra == 10_000 if split != "operating" else 0 < n_extra < 10_000
     diag = CNNDiagnoser.from_checkpoint(network, device="cpu")
     assert diag.meta()["preprocess"]["healthy_reference"]["stored"]
